@@ -1,0 +1,101 @@
+"""Tree configuration: YAML into frozen dataclasses; unknown keys are rejected with the valid ones."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+from skills.errors import ConfigError
+from skills.kinematics.robot_config import CONFIG_DIR
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Attempts:
+    """Attempt bounds of the retry branches (each >= 1)."""
+
+    replan: int = 2
+    perceive: int = 3
+    planning: int = 2
+    view: int = 3
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            if int(getattr(self, f.name)) < 1:
+                raise ConfigError(f"attempts.{f.name} must be >= 1, got {getattr(self, f.name)}")
+
+
+@dataclass(frozen=True)
+class TreeConfig:
+    """Executive-level knobs of a task tree.
+
+    Attributes:
+        tick_hz: tick rate [Hz].
+        timeout_s: wall-clock bound of one run [s].
+        workers: worker threads of the skill pool.
+        attempts: bounds of the retry branches.
+        n_cameras: virtual cameras of the first supportive-grasp sampling.
+        n_cameras_step: cameras added per planning retry.
+        direct: try the direct functional grasp from the table first.
+        skills: per-skill parameter overrides {skill: {param: value}}.
+    """
+
+    tick_hz: float = 20.0
+    timeout_s: float = 900.0
+    workers: int = 2
+    attempts: Attempts = field(default_factory=Attempts)
+    n_cameras: int = 1
+    n_cameras_step: int = 2
+    direct: bool = True
+    skills: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.tick_hz > 0:
+            raise ConfigError(f"tick_hz must be positive, got {self.tick_hz}")
+        if not self.timeout_s > 0:
+            raise ConfigError(f"timeout_s must be positive, got {self.timeout_s}")
+        if self.workers < 1:
+            raise ConfigError(f"workers must be >= 1, got {self.workers}")
+
+    def skill_params(self, skill: str, params_type: type[T], **defaults: Any) -> T:
+        """Build ``params_type`` (a frozen dataclass) from defaults plus this config's overrides."""
+        return build_dataclass(params_type, {**defaults, **self.skills.get(skill, {})}, f"skills.{skill}")
+
+
+def build_dataclass(cls: type[T], data: Any, section: str) -> T:
+    """Construct dataclass ``cls`` from a mapping; unknown keys raise ConfigError listing the valid ones."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{section}: expected a mapping, got {type(data).__name__}")
+    valid = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    unknown = sorted(set(data) - set(valid))
+    if unknown:
+        raise ConfigError(f"{section}: unknown key(s) {unknown}; valid keys: {sorted(valid)}")
+    kwargs = {}
+    for name, value in data.items():
+        f = valid[name]
+        if isinstance(f.type, type) and dataclasses.is_dataclass(f.type) and isinstance(value, dict):
+            value = build_dataclass(f.type, value, f"{section}.{name}")
+        elif name == "attempts" and isinstance(value, dict):
+            value = build_dataclass(Attempts, value, f"{section}.attempts")
+        kwargs[name] = value
+    try:
+        return cls(**kwargs)
+    except (TypeError, ValueError) as e:
+        raise ConfigError(f"{section}: {e}") from e
+
+
+def load_tree_config(path: str | Path | None = None, tree: str = "regrasp") -> TreeConfig:
+    """Load ``config/trees/<tree>.yaml`` (or ``path``) into a TreeConfig."""
+    path = Path(path) if path is not None else CONFIG_DIR / "trees" / f"{tree}.yaml"
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except OSError as e:
+        raise ConfigError(f"cannot read tree config {path}: {e.strerror}") from e
+    except yaml.YAMLError as e:
+        raise ConfigError(f"malformed YAML in {path}: {str(e).splitlines()[0]}") from e
+    return build_dataclass(TreeConfig, data, str(path))

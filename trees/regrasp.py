@@ -1,0 +1,132 @@
+"""The regrasp task tree: perceive, register, sample, plan-handover, grasp, observe, refine, handover.
+
+Retry and fallback branches are chosen by failure cause (DESIGN.md §6)::
+
+    Guard "DriverGuard"                          driver_lost / estop -> halt, FAILURE
+    └─ RetryOnCause "ReplanOnMiss"                grasp_missed, object_dropped
+       └─ Sequence "Attempt"
+          ├─ prepare                              arms home, hands open
+          ├─ RetryOnCause "Recapture"             perception_no_object, perception_low_confidence,
+          │  └─ Sequence: capture, perceive,      registration_diverged
+          │               register
+          └─ Selector "Strategy"
+             ├─ Sequence "Direct": direct_plan, direct_execute      (when enabled)
+             └─ Sequence "Handover"
+                ├─ RetryOnCause "MoreCameras"     no_supportive_grasp, handover_infeasible
+                │  └─ Sequence: sample, plan_handover
+                ├─ grasp
+                ├─ RetryOnCause "OtherViewPose"   refinement_failed
+                │  └─ Sequence: observe, refine
+                └─ handover
+
+Every retry is bounded (``config/trees/regrasp.yaml`` ``attempts``), so the tree always ends.
+The leaves are built by factories so that tests can put stubs in their place.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import py_trees
+
+from executive.blackboard.failures import FailureRecord
+from executive.config import TreeConfig
+from trees.idioms import Guard, RetryOnCause
+
+LeafFactory = Callable[[], py_trees.behaviour.Behaviour]
+
+STAGES = ("prepare", "capture", "perceive", "register", "direct_plan", "direct_execute", "sample",
+          "plan_handover", "grasp", "observe", "refine", "handover")
+PERCEPTION_CAUSES = ("perception_no_object", "perception_low_confidence", "registration_diverged")
+PLANNING_CAUSES = ("no_supportive_grasp", "handover_infeasible")
+REPLAN_CAUSES = ("grasp_missed", "object_dropped")
+VIEW_CAUSES = ("refinement_failed",)
+# retry branches and the causes that take them (for the coverage report of bench faults)
+BRANCHES = {
+    "ReplanOnMiss": REPLAN_CAUSES,
+    "Recapture": PERCEPTION_CAUSES,
+    "MoreCameras": PLANNING_CAUSES,
+    "OtherViewPose": VIEW_CAUSES,
+    "Direct->Handover": ("ik_failed", "motion_plan_failed"),
+}
+
+
+def default_leaves() -> dict[str, LeafFactory]:
+    """The real skill leaves (imported lazily so the tree module stays light)."""
+    from skills.grasp.behaviour import DirectExecute, Prepare, SupportiveGrasp
+    from skills.handover.behaviour import Handover
+    from skills.observe.behaviour import Observe
+    from skills.perceive.behaviour import Capture, Perceive
+    from skills.plan_handover.behaviour import DirectPlan, PlanHandover
+    from skills.refine.behaviour import Refine
+    from skills.register.behaviour import Register
+    from skills.sample.behaviour import Sample
+
+    return {
+        "prepare": Prepare, "capture": Capture, "perceive": Perceive, "register": Register,
+        "direct_plan": DirectPlan, "direct_execute": DirectExecute, "sample": Sample,
+        "plan_handover": PlanHandover, "grasp": SupportiveGrasp, "observe": Observe, "refine": Refine,
+        "handover": Handover,
+    }
+
+
+def driver_check(context: Any) -> FailureRecord | None:
+    """The guard's condition: the driver must be alive and not e-stopped."""
+    client = getattr(context, "client", None)
+    if client is None:
+        return None
+    if not client.driver_alive():
+        return FailureRecord("driver_lost", "guard", 1, "driver liveliness token lost")
+    if client.estopped():
+        return FailureRecord("estop", "guard", 1, "e-stop is active")
+    return None
+
+
+def _more_cameras(step: int) -> Callable[[dict[str, Any]], dict[str, Any]]:
+    def on_retry(params: dict[str, Any]) -> dict[str, Any]:
+        return {**params, "n_cameras": int(params.get("n_cameras", 1)) + step}
+
+    return on_retry
+
+
+def _next_view(params: dict[str, Any]) -> dict[str, Any]:
+    return {**params, "view_index": int(params.get("view_index", 0)) + 1}
+
+
+def _seq(name: str, *children: py_trees.behaviour.Behaviour) -> py_trees.composites.Sequence:
+    return py_trees.composites.Sequence(name=name, memory=True, children=list(children))
+
+
+def create_regrasp_tree(cfg: TreeConfig, leaves: Mapping[str, LeafFactory] | None = None,
+                        check: Callable[[Any], FailureRecord | None] = driver_check) -> py_trees.behaviour.Behaviour:
+    """Build the regrasp tree (no I/O: it renders offline).
+
+    Args:
+        cfg: tree configuration (attempt bounds, direct branch on/off).
+        leaves: stage name -> factory; missing stages use :func:`default_leaves`.
+        check: the guard's condition (driver alive, no e-stop).
+    """
+    factories: dict[str, LeafFactory] = dict(leaves) if leaves is not None else {}
+    if set(STAGES) - set(factories):
+        factories = {**default_leaves(), **factories}
+
+    def leaf(stage: str) -> py_trees.behaviour.Behaviour:
+        return factories[stage]()
+
+    a = cfg.attempts
+    perceive = RetryOnCause("Recapture", _seq("PerceiveRegister", leaf("capture"), leaf("perceive"),
+                                               leaf("register")), PERCEPTION_CAUSES, a.perceive)
+    planning = RetryOnCause("MoreCameras", _seq("PlanRegrasp", leaf("sample"), leaf("plan_handover")),
+                            PLANNING_CAUSES, a.planning, on_retry=_more_cameras(cfg.n_cameras_step))
+    view = RetryOnCause("OtherViewPose", _seq("ObserveRefine", leaf("observe"), leaf("refine")),
+                        VIEW_CAUSES, a.view, on_retry=_next_view)
+    handover = _seq("Handover", planning, leaf("grasp"), view, leaf("handover"))
+    strategies: list[py_trees.behaviour.Behaviour] = []
+    if cfg.direct:
+        strategies.append(_seq("Direct", leaf("direct_plan"), leaf("direct_execute")))
+    strategies.append(handover)
+    strategy = py_trees.composites.Selector(name="Strategy", memory=True, children=strategies)
+    attempt = _seq("Attempt", leaf("prepare"), perceive, strategy)
+    replan = RetryOnCause("ReplanOnMiss", attempt, REPLAN_CAUSES, a.replan)
+    return Guard("DriverGuard", replan, check)
