@@ -90,7 +90,7 @@ class Runner:
         client = self.context.client
         if client is not None:
             try:
-                client.hold()
+                client.cancel()
             except Exception:  # the driver may be gone: nothing more to do
                 pass
 

@@ -25,6 +25,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Access, Status
 
+from drivers.errors import DriverLost, DriverTimeout, EStopActive, GoalRejected
 from executive.blackboard import keys
 from executive.blackboard.context import SkillContext
 from executive.blackboard.failures import FailureRecord
@@ -100,7 +101,16 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
         fault = self.context.injector.skill_fault(self.STAGE) if self.context.injector else None
         if fault is not None:
             return fault
-        return self.work(inputs, cancel)
+        try:
+            return self.work(inputs, cancel)
+        except DriverLost as e:
+            return Failed("driver_lost", str(e))
+        except DriverTimeout as e:
+            return Failed("driver_timeout", str(e))
+        except EStopActive as e:
+            return Failed("estop", str(e))
+        except GoalRejected as e:
+            return Failed("motion_execution_failed", f"driver rejected the goal: {e}")
 
     def update(self) -> Status:
         assert self._future is not None

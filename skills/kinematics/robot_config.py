@@ -7,7 +7,7 @@ jerk limits come from ``robot.yaml`` per joint group.
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +18,8 @@ from skills.errors import ConfigError
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
 DEFAULT_ROBOT_YAML = CONFIG_DIR / "robot.yaml"
 GROUPS = ("left_arm", "right_arm", "left_hand", "right_hand")
-_TOP_KEYS = {"name", "urdf", "groups", "limits", "frames", "camera", "home", "table"}
+_TOP_KEYS = {"name", "urdf", "groups", "limits", "frames", "camera", "home", "table", "hands"}
+_HAND_PRESETS = {"open", "closed", "max_effort_nm"}
 _FRAME_KEYS = {"base", "left_ee", "right_ee", "right_index_tip", "right_palm_center",
                "left_flange", "right_flange", "camera"}
 _CAMERA_KEYS = {"name", "width", "height", "hfov_deg", "vfov_deg", "near_m", "far_m"}
@@ -82,6 +83,14 @@ class RobotConfig:
     camera: CameraConfig
     home: dict[str, float]
     table: TableConfig
+    hands: dict[str, dict[str, dict[str, float]]] = field(default_factory=dict)
+
+    def hand_preset(self, side: str, preset: str) -> dict[str, float]:
+        """Named hand configuration ``open``/``closed``/``max_effort_nm`` of ``side`` by joint name."""
+        try:
+            return dict(self.hands[side][preset])
+        except KeyError as e:
+            raise ConfigError(f"robot.yaml hands.{side}.{preset} is not defined") from e
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -140,7 +149,7 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
         raise ConfigError(f"cannot read robot config {path}: {e.strerror}") from e
     except yaml.YAMLError as e:
         raise ConfigError(f"malformed YAML in {path}: {str(e).splitlines()[0]}") from e
-    _check_keys(str(path), data, _TOP_KEYS)
+    _check_keys(str(path), data, _TOP_KEYS, _TOP_KEYS - {"hands"})
     _check_keys("groups", data["groups"], set(GROUPS))
     _check_keys("limits", data["limits"], set(GROUPS))
     _check_keys("frames", data["frames"], _FRAME_KEYS)
@@ -169,6 +178,17 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
             limits[j] = JointLimit(lower, upper, float(lim["velocity"]), float(lim["acceleration"]),
                                    float(lim["jerk"]))
             home[j] = float(q0)
+    hands: dict[str, dict[str, dict[str, float]]] = {}
+    for side, presets in (data.get("hands") or {}).items():
+        if side not in ("left", "right"):
+            raise ConfigError(f"hands: unknown side {side!r}; valid sides: left, right")
+        _check_keys(f"hands.{side}", presets, _HAND_PRESETS, set())
+        joints = groups[f"{side}_hand"]
+        hands[side] = {}
+        for preset, values in presets.items():
+            if len(values) != len(joints):
+                raise ConfigError(f"hands.{side}.{preset}: {len(values)} values for {len(joints)} joints")
+            hands[side][preset] = {j: float(v) for j, v in zip(joints, values, strict=True)}
     cam = data["camera"]
     table = data["table"]
     return RobotConfig(
@@ -182,4 +202,5 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
         home=home,
         table=TableConfig(tuple(float(v) for v in table["center_xyz"]),  # type: ignore[arg-type]
                           tuple(float(v) for v in table["size_xyz"])),  # type: ignore[arg-type]
+        hands=hands,
     )

@@ -1,0 +1,145 @@
+"""One run of a task tree against a live driver: connect, run, evaluate, report.
+
+Shared by ``regrasp run``, ``regrasp demo`` and the benchmarks. Only the ground-truth
+evaluation after the tree has ended touches ``sim/evaluate``; nothing of it feeds the tree.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from py_trees.common import Status
+
+from executive.blackboard import keys
+from executive.blackboard.context import SkillContext
+from executive.blackboard.failures import FailureRecord, jsonable
+from executive.config import TreeConfig, load_tree_config
+from executive.progress import Progress
+from executive.record import RunRecorder
+from executive.runner import Runner
+from skills.kinematics.robot_config import RobotConfig, load_robot_config
+
+
+@dataclass
+class RunOptions:
+    """What a run needs besides the driver.
+
+    Attributes:
+        connect: zenoh endpoint of the driver's router, e.g. ``tcp/127.0.0.1:7447``.
+        category: object category to regrasp.
+        tree: task tree name.
+        seed: seed of every random choice.
+        record_dir: parent folder of the run record (None: no record).
+        evaluate: ask the stand-in for the ground-truth evaluation after the tree ends.
+        quiet: no progress on the terminal.
+        injector: fault injection (executive.faults.FaultInjector) or None.
+        tree_config: tree config override (default ``config/trees/<tree>.yaml``).
+    """
+
+    connect: str
+    category: str = "spray_bottle"
+    tree: str = "regrasp"
+    seed: int = 0
+    record_dir: str | None = "runs"
+    evaluate: bool = True
+    quiet: bool = False
+    injector: Any = None
+    tree_config: TreeConfig | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def complete_components(components: dict[str, float]) -> dict[str, float]:
+    """The paper's Table II components (0 when a component did not run) plus their sum."""
+    out = {name: float(components.get(name, 0.0)) for name in keys.COMPONENTS}
+    out["complete_pipeline"] = float(sum(out.values()))
+    return out
+
+
+def run_result(status: Status, failure: FailureRecord | None, stages: dict[str, Any],
+               components: dict[str, float], evaluation: dict[str, Any] | None,
+               metrics: dict[str, Any]) -> dict[str, Any]:
+    """The run result JSON of DESIGN.md §7."""
+    ok = status == Status.SUCCESS
+    functional = bool(evaluation.get("functional_success")) if evaluation else None
+    grasp = bool(evaluation.get("grasp_success")) if evaluation else None
+    return jsonable({
+        "outcome": "success" if ok else "failure",
+        "functional_success": functional,
+        "grasp_success": grasp,
+        "failure": failure.to_json() if (failure is not None and not ok) else None,
+        "stages": {k: {"seconds": round(float(v.get("seconds", 0.0)), 4), "attempts": int(v.get("attempts", 0))}
+                   for k, v in stages.items()},
+        "components": {k: round(v, 4) for k, v in complete_components(components).items()},
+        "metrics": metrics,
+    })
+
+
+def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str, Any]:
+    """Connect to the driver, run the task tree to its end, and return the run result dict."""
+    from drivers.client import RobotClient
+    from skills.objects.category import load_category
+
+    from drivers.errors import DriverError
+    from skills.kinematics.model import RobotModel
+    from trees.regrasp import create_regrasp_tree
+
+    robot = robot or load_robot_config()
+    tree_cfg = options.tree_config or load_tree_config(tree=options.tree)
+    category = load_category(options.category)
+    recorder = RunRecorder(options.record_dir, options.seed) if options.record_dir else None
+    progress = Progress(quiet=options.quiet)
+    t0 = time.perf_counter()
+    evaluation: dict[str, Any] | None = None
+    client = RobotClient(robot, connect=options.connect, wait_driver_s=10.0)
+    try:
+        client.open()
+    except DriverError as e:
+        record = FailureRecord("driver_lost", "connect", 1, str(e))
+        result = run_result(Status.FAILURE, record, {}, {}, None, {"wall_s": round(time.perf_counter() - t0, 3)})
+        progress.finish(result)
+        return result
+    with ThreadPoolExecutor(max_workers=tree_cfg.workers, thread_name_prefix="skill") as pool, client:
+        client.declare_executive_alive()
+        context = SkillContext(client=client, pool=pool, robot=robot, category=category,
+                               model=RobotModel.from_config(robot), tree=tree_cfg,
+                               rng=np.random.default_rng(options.seed), injector=options.injector,
+                               recorder=recorder)
+        root = create_regrasp_tree(tree_cfg)
+        hooks = [progress.on_tick]
+        if recorder is not None:
+            hooks.append(recorder.on_tick)
+        hooks.extend(options.extra.get("hooks", []))
+        runner = Runner(root, context, tree_cfg, on_tick=hooks)
+        runner.setup()
+        client.add_lost_callback(lambda: runner.request_halt(
+            FailureRecord("driver_lost", "guard", 1, "driver liveliness token lost")))
+        outcome = runner.run()
+        if options.evaluate and client.driver_alive:
+            try:
+                evaluation = client.evaluate()
+            except DriverError:
+                evaluation = None
+    metrics: dict[str, Any] = {"wall_s": round(time.perf_counter() - t0, 3), "ticks": outcome.ticks,
+                               "coverage": outcome.coverage,
+                               "failures": [f.to_json() for f in outcome.failures]}
+    if evaluation is not None:
+        metrics["evaluation"] = evaluation
+    result = run_result(outcome.status, outcome.failure, outcome.stages, outcome.components, evaluation, metrics)
+    if recorder is not None:
+        recorder.write_json("result.json", result)
+        recorder.event("result", outcome=result["outcome"])
+        try:
+            from executive.summary import write_summary
+
+            write_summary(recorder.dir / "summary.png")
+        except Exception as e:  # the picture is a convenience: never fail the run on it
+            recorder.event("summary_failed", error=str(e))
+        recorder.close()
+        result["record"] = str(Path(recorder.dir))
+    progress.finish(result)
+    return result

@@ -1,0 +1,136 @@
+"""Leaves ``Prepare`` (arms home, hands open), ``SupportiveGrasp`` (left hand picks the object)
+and ``DirectExecute`` (the right hand takes the functional grasp straight from the table).
+
+The supportive grasp: pregrasp (planned, around the object) -> straight approach -> close ->
+check the fingers stopped on the object -> lift -> check the camera sees the object in the
+gripper. The object may move while the fingers close (it does in physics): ``refine`` measures it.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+import numpy as np
+
+from executive.blackboard import actions, keys
+from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from skills.grasp.inhand import fingers_hold, points_near
+
+LIFT_M = 0.12
+
+
+def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndarray:
+    out = T.copy()
+    out[:3, 3] += np.asarray(dxyz_world)
+    return out
+
+
+def object_radius(registration: Any) -> float:
+    """Bounding-sphere radius of the registered mesh [m]."""
+    v = np.asarray(registration.deformed_mesh.vertices)
+    return float(np.linalg.norm(v - v.mean(axis=0), axis=1).max())
+
+
+class Prepare(SkillBehaviour):
+    """Open both hands and bring both arms home (the start of every attempt)."""
+
+    STAGE = "prepare"
+
+    def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
+        ctx = self.context
+        assert ctx is not None
+        robot = ctx.robot
+        for side in ("left", "right"):
+            actions.command_hand(ctx, side, robot.hand_preset(side, "open"), robot.hand_preset(side, "max_effort_nm"))
+        kin = actions.kinematics(ctx)
+        kin.collision.set_held_object(None)
+        actions.set_obstacles(kin, None)
+        home = {j: robot.home[j] for j in (*robot.groups["left_arm"], *robot.groups["right_arm"])}
+        failure = actions.move_joints(ctx, home, cancel, "arms home")
+        return failure or Done(feedback="arms home, hands open")
+
+
+class SupportiveGrasp(SkillBehaviour):
+    """Execute the plan's supportive grasp q with the left gripper; writes ``executed_grasp``."""
+
+    STAGE = "grasp"
+    READS = (keys.PLAN, keys.GRASPS, keys.REGISTRATION, keys.OBSERVATION)
+    WRITES = (keys.EXECUTED_GRASP,)
+
+    def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
+        ctx = self.context
+        assert ctx is not None
+        plan, reg, obs = inputs[keys.PLAN], inputs[keys.REGISTRATION], inputs[keys.OBSERVATION]
+        grasp = inputs[keys.GRASPS].grasps[plan.grasp_index]
+        kin = actions.kinematics(ctx)
+        kin.collision.set_held_object(None)
+        actions.set_obstacles(kin, obs.points_world)
+        robot = ctx.robot
+        open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
+        efforts = robot.hand_preset("left", "max_effort_nm")
+        actions.command_hand(ctx, "left", open_q, efforts)
+        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", plan.q_pregrasp_left), cancel,
+                                      "left arm to pregrasp")
+        if failure:
+            return failure
+        failure = actions.move_linear(ctx, "left", grasp.T_world_grasp, cancel, "approach supportive grasp")
+        if failure:
+            return failure
+        closed = actions.command_hand(ctx, "left", closed_q, efforts)
+        hold = fingers_hold(closed.state.as_dict(), open_q, closed_q, closed.stalled)
+        if not hold.held:
+            return Failed("grasp_missed", f"supportive grasp: {hold.reason}", {"closure": hold.closure})
+        failure = actions.move_linear(ctx, "left", translated(grasp.T_world_grasp, (0.0, 0.0, LIFT_M)), cancel,
+                                      "lift")
+        if failure:
+            return failure
+        after = actions.measured_q(ctx)
+        hold = fingers_hold(after, open_q, closed_q)
+        if not hold.held:
+            return Failed("grasp_missed", f"object slipped out while lifting: {hold.reason}", {"closure": hold.closure})
+        T_ee_object = np.linalg.inv(grasp.T_world_grasp) @ reg.T_world_object
+        T_world_ee = kin.model.fk(after, robot.frames["left_ee"])
+        frame = ctx.client.capture(robot.camera.name)
+        if ctx.recorder is not None:
+            ctx.recorder.save_image(f"lifted_{self.attempt():02d}", frame.rgb, frame.depth)
+        expected = T_world_ee @ T_ee_object
+        n_seen = points_near(frame.depth, frame.K, frame.T_world_camera, expected[:3, 3], object_radius(reg),
+                             exclude_center_world=T_world_ee[:3, 3], exclude_radius_m=0.05)
+        if n_seen < 50:
+            return Failed("grasp_missed", f"the camera sees only {n_seen} points where the lifted object should be",
+                          {"points": n_seen})
+        executed = {"T_ee_object": T_ee_object, "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
+                    "points_seen": n_seen, "closure": hold.closure, "radius_m": object_radius(reg)}
+        return Done({keys.EXECUTED_GRASP: executed},
+                    feedback=f"holding (closure {hold.closure:.2f}, {n_seen} points seen)")
+
+
+class DirectExecute(SkillBehaviour):
+    """Take the functional grasp straight from the table with the right hand (the direct branch)."""
+
+    STAGE = "direct_execute"
+    READS = (keys.DIRECT, keys.REGISTRATION, keys.OBSERVATION)
+
+    def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
+        ctx = self.context
+        assert ctx is not None
+        direct, reg, obs = inputs[keys.DIRECT], inputs[keys.REGISTRATION], inputs[keys.OBSERVATION]
+        grasp = ctx.category.grasp
+        kin = actions.kinematics(ctx)
+        actions.set_obstacles(kin, obs.points_world)
+        actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
+        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "right", direct["q_pregrasp"]), cancel,
+                                      "right arm to functional pregrasp")
+        if failure:
+            return failure
+        failure = actions.move_linear(ctx, "right", reg.T_world_palm_functional, cancel, "approach functional grasp")
+        if failure:
+            return failure
+        closed = actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
+        hold = fingers_hold(closed.state.as_dict(), grasp.open_map(), grasp.closed_map(), closed.stalled)
+        if not hold.held:
+            return Failed("functional_grasp_missed", f"direct functional grasp: {hold.reason}")
+        failure = actions.move_linear(ctx, "right", translated(reg.T_world_palm_functional, (0.0, 0.0, LIFT_M)),
+                                      cancel, "lift")
+        return failure or Done(feedback="functional grasp taken from the table")

@@ -1,0 +1,90 @@
+"""Leaves ``PlanHandover`` (Algorithm 1: h* = (q*, f*)) and ``DirectPlan`` (is the functional
+grasp reachable straight from the table?)."""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+import numpy as np
+
+from executive.blackboard import actions, keys
+from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from skills.plan_handover.algorithm import plan_handover
+from skills.plan_handover.params import HandoverParams
+
+
+def bounding_sphere(registration: Any) -> tuple[float, np.ndarray]:
+    """Radius [m] and centre (3,) world of the registered mesh's bounding sphere."""
+    v = np.asarray(registration.deformed_mesh.vertices)
+    c = 0.5 * (v.min(axis=0) + v.max(axis=0))
+    return float(np.linalg.norm(v - c, axis=1).max()), c
+
+
+class PlanHandover(SkillBehaviour):
+    """Algorithm 1 over the sampled supportive grasps; writes ``plan``."""
+
+    STAGE = "plan_handover"
+    READS = (keys.GRASPS, keys.REGISTRATION, keys.OBSERVATION)
+    WRITES = (keys.PLAN,)
+
+    def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
+        ctx = self.context
+        assert ctx is not None
+        reg, grasps, obs = inputs[keys.REGISTRATION], inputs[keys.GRASPS], inputs[keys.OBSERVATION]
+        kin = actions.kinematics(ctx)
+        actions.set_obstacles(kin, obs.points_world)
+        radius, center = bounding_sphere(reg)
+        params = ctx.tree.skill_params("plan_handover", HandoverParams, seed=int(ctx.rng.integers(1 << 30)))
+        plan = plan_handover(grasps.grasps, reg.T_world_palm_functional, kin.model, kin.collision, params,
+                             T_world_object=reg.T_world_object, object_radius_m=radius, object_center_world=center,
+                             q_base=kin.model.full_q(actions.measured_q(ctx)))
+        components = {"handover_pose_computation": plan.seconds}
+        if not plan.found:
+            return Failed("handover_infeasible", plan.reason, {"rejected": plan.rejected,
+                                                               "n_evaluated": plan.n_evaluated}, components)
+        return Done({keys.PLAN: plan}, components,
+                    feedback=f"grasp {plan.grasp_index}, cost {plan.cost:.3f}, {plan.n_evaluated} candidates")
+
+
+class DirectPlan(SkillBehaviour):
+    """The direct branch's check: IK of the right arm for the functional grasp and its pregrasp on
+    the table, collision-free against the table and the observed object; writes ``direct``."""
+
+    STAGE = "direct_plan"
+    READS = (keys.REGISTRATION, keys.OBSERVATION)
+    WRITES = (keys.DIRECT,)
+
+    def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
+        from skills.kinematics.collision import AllowedContact
+
+        ctx = self.context
+        assert ctx is not None
+        reg, obs = inputs[keys.REGISTRATION], inputs[keys.OBSERVATION]
+        kin = actions.kinematics(ctx)
+        actions.set_obstacles(kin, obs.points_world)
+        q_now = kin.model.full_q(actions.measured_q(ctx))
+        T_grasp = reg.T_world_palm_functional
+        T_pre = T_grasp @ _offset(ctx.category.grasp.pregrasp_offset_m)
+        right = kin.model.group_indices("right")
+        pre = kin.model.ik("right", T_pre, q_ref=q_now[right], q_full=q_now)
+        if not pre.found:
+            return Failed("ik_failed", f"functional pregrasp not reachable from the table: {pre.reason}")
+        grasp = kin.model.ik("right", T_grasp, q_ref=pre.q, q_full=q_now)
+        if not grasp.found:
+            return Failed("ik_failed", f"functional grasp not reachable from the table: {grasp.reason}")
+        touch = (AllowedContact("right_hand", tuple(float(v) for v in T_grasp[:3, 3]), 0.10),)
+        q_closed = q_now.copy()  # the closed fingers wrap around the object: they must clear the table
+        for joint, value in ctx.category.grasp.closed_map().items():
+            q_closed[kin.model.index[joint]] = value
+        for name, q, base in (("pregrasp", pre.q, q_now), ("grasp", grasp.q, q_closed)):
+            check = kin.collision.check(kin.model.with_arm(base, "right", q), touch if name == "grasp" else ())
+            if not check.free:
+                return Failed("motion_plan_failed", f"direct functional {name} collides: {check.reason}")
+        return Done({keys.DIRECT: {"q_pregrasp": pre.q, "q_grasp": grasp.q}}, feedback="direct grasp reachable")
+
+
+def _offset(xyz: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = np.asarray(xyz, dtype=float)
+    return T

@@ -1,0 +1,99 @@
+"""Leaf ``Refine``: in-hand ICP at the view pose gives T_view; the functional grasp becomes
+f' = f* T_view, and the handover is re-planned around the held grasp when f' leaves it infeasible."""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+import numpy as np
+
+from executive.blackboard import actions, keys
+from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from skills.plan_handover.algorithm import replan_from_grasp
+from skills.plan_handover.params import HandoverParams
+from skills.refine.in_hand import refine_in_hand
+from skills.refine.params import InHandParams
+
+
+class Refine(SkillBehaviour):
+    """Writes ``in_hand`` (the measured object pose) and an updated ``plan`` (q*, f')."""
+
+    STAGE = "refine"
+    READS = (keys.VIEW_FRAME, keys.PLAN, keys.REGISTRATION, keys.EXECUTED_GRASP, keys.VIEW)
+    WRITES = (keys.IN_HAND, keys.PLAN, keys.EXECUTED_GRASP)
+
+    def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
+        ctx = self.context
+        assert ctx is not None
+        frame, plan, reg = inputs[keys.VIEW_FRAME], inputs[keys.PLAN], inputs[keys.REGISTRATION]
+        executed, view = inputs[keys.EXECUTED_GRASP], inputs[keys.VIEW]
+        kin = actions.kinematics(ctx)
+        T_world_ee = view["T_world_ee"]
+        T_ee_object = executed["T_ee_object"]
+        expected = T_world_ee @ T_ee_object
+        params = ctx.tree.skill_params("refine", InHandParams, seed=int(ctx.rng.integers(1 << 30)))
+        result = refine_in_hand(frame.depth, frame.K, frame.T_world_camera, T_world_ee, expected,
+                                reg.mesh_in_object_frame(), params)
+        components = {k: float(v) for k, v in result.seconds.items()}
+        if not result.found:
+            return Failed("refinement_failed", result.reason, {"fitness": result.fitness, "rmse_m": result.rmse_m,
+                                                               "n_points": result.n_points}, components)
+        # the object's actual pose in the gripper, and the functional grasp it implies at q*
+        T_ee_object_actual = np.linalg.inv(T_world_ee) @ result.T_world_object
+        T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
+        T_world_object_star = plan.q_star @ T_ee_object_actual
+        f_prime = T_world_object_star @ T_object_palm
+        executed = {**executed, "T_ee_object": T_ee_object_actual}
+        q_full = kin.model.full_q(actions.measured_q(ctx))
+        ik = kin.model.ik("right", f_prime, q_ref=plan.q_right, q_full=q_full)
+        pre = kin.model.ik("right", f_prime @ _offset(ctx.category.grasp.pregrasp_offset_m), q_ref=ik.q,
+                           q_full=q_full) if ik.found else ik
+        q_handover = kin.model.with_arm(kin.model.with_arm(q_full, "left", plan.q_left), "right", ik.q)
+        radius = float(executed["radius_m"])
+        kin.collision.set_held_object(radius, (T_ee_object_actual @ np.append(_center_object(reg), 1.0))[:3])
+        actions.set_obstacles(kin, None)
+        free = ik.found and pre.found and kin.collision.is_free(q_handover, _touch(f_prime))
+        kin.collision.set_held_object(None)
+        feedback = (f"T_view {result.rotation_deg:.1f} deg / {result.translation_m * 1000:.1f} mm, "
+                    f"fitness {result.fitness:.2f}")
+        if free:
+            new_plan = _replace(plan, f_star=f_prime, q_right=ik.q, T_world_object_handover=T_world_object_star)
+            return Done({keys.IN_HAND: result, keys.PLAN: new_plan, keys.EXECUTED_GRASP: executed}, components,
+                        feedback=feedback + ", plan still feasible")
+        hp = ctx.tree.skill_params("plan_handover", HandoverParams, seed=int(ctx.rng.integers(1 << 30)))
+        center = (T_world_object_star @ np.append(_center_object(reg), 1.0))[:3]
+        replanned = replan_from_grasp(plan.q_star, f_prime, kin.model, kin.collision, hp,
+                                      T_world_object=T_world_object_star, object_radius_m=radius,
+                                      object_center_world=center, q_base=q_full,
+                                      q_ref_left=plan.q_left, q_ref_right=plan.q_right)
+        components["handover_pose_computation"] = replanned.seconds
+        if not replanned.found:
+            return Failed("handover_infeasible", f"after in-hand correction: {replanned.reason}",
+                          {"rejected": replanned.rejected}, components)
+        return Done({keys.IN_HAND: result, keys.PLAN: _replace(replanned, grasp_index=plan.grasp_index),
+                     keys.EXECUTED_GRASP: executed}, components, feedback=feedback + ", handover re-planned")
+
+
+def _offset(xyz: Any) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = np.asarray(xyz, dtype=float)
+    return T
+
+
+def _touch(T_world_palm: np.ndarray) -> tuple[Any, ...]:
+    from skills.kinematics.collision import AllowedContact
+
+    return (AllowedContact("right_hand", tuple(float(v) for v in T_world_palm[:3, 3]), 0.12),
+            AllowedContact("left_hand", tuple(float(v) for v in T_world_palm[:3, 3]), 0.25))
+
+
+def _center_object(reg: Any) -> np.ndarray:
+    v = np.asarray(reg.mesh_in_object_frame().vertices)
+    return 0.5 * (v.min(axis=0) + v.max(axis=0))
+
+
+def _replace(plan: Any, **changes: Any) -> Any:
+    import dataclasses
+
+    return dataclasses.replace(plan, **changes)
