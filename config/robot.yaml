@@ -36,10 +36,18 @@ camera:
   near_m: 0.3
   far_m: 4.5
 home:                              # joint positions the robot starts in (rad); filled per joint
-  left_arm: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-  right_arm: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-  left_hand: [-0.3, 0.0, -0.3, 0.0, -0.3, 0.0]
+  left_arm: [-1.13, 0.75, 1.07, 1.76, 1.16, 1.52, 0.72]     # gripper above the table's left edge, pointing down
+  right_arm: [1.13, 0.75, -1.07, 1.76, -1.16, 1.52, -0.72]  # mirror image (joints 1, 3, 5, 7 negated)
+  left_hand: [-0.3, 0.0, -0.3, 0.0, -0.3, 0.0]              # open
   right_hand: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 table:                             # the work table in front of the robot (world frame)
   center_xyz: [0.62, 0.0, 0.375]
   size_xyz: [0.6, 1.0, 0.75]       # top surface at z = 0.75 m
+hands:                             # named finger configurations (joint order of groups.*_hand) [rad], efforts [N m]
+  left:
+    open: [-0.3, 0.0, -0.3, 0.0, -0.3, 0.0]
+    closed: [1.0, 0.3, 1.0, 0.3, 1.0, 0.3]
+    max_effort_nm: [8.0, 3.2, 4.0, 1.6, 4.0, 1.6]   # finger A opposes B and C: their summed effort
+  right:
+    open: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    max_effort_nm: [3.0, 3.0, 2.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0]

@@ -12,7 +12,7 @@ _STYLE = {
     "Sequence": ("#ffb86c", "→"),
     "Selector": ("#8be9fd", "?"),
     "RetryOnCause": ("#bd93f9", "↻"),
-    "Guard": ("#ff5555", "⛨"),
+    "Guard": ("#ff5555", "!"),
     "Leaf": ("#50fa7b", ""),
 }
 

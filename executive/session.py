@@ -82,10 +82,9 @@ def run_result(status: Status, failure: FailureRecord | None, stages: dict[str, 
 def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str, Any]:
     """Connect to the driver, run the task tree to its end, and return the run result dict."""
     from drivers.client import RobotClient
-    from skills.objects.category import load_category
-
     from drivers.errors import DriverError
     from skills.kinematics.model import RobotModel
+    from skills.objects.category import load_category
     from trees.regrasp import create_regrasp_tree
 
     robot = robot or load_robot_config()

@@ -76,9 +76,9 @@ def driver_check(context: Any) -> FailureRecord | None:
     client = getattr(context, "client", None)
     if client is None:
         return None
-    if not client.driver_alive():
+    if not client.driver_alive:
         return FailureRecord("driver_lost", "guard", 1, "driver liveliness token lost")
-    if client.estopped():
+    if client.safety_state().get("estop"):
         return FailureRecord("estop", "guard", 1, "e-stop is active")
     return None
 

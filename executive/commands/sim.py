@@ -38,8 +38,10 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInput(f"--rtf must be > 0, got {args.rtf}")
     listen = args.listen or loopback(args.port)
     rtf = args.rtf if args.rtf is not None else (1.0 if args.gui else None)
+    from sim.world import TIMESTEP_S  # one driver step = one physics substep
+
     try:
-        params = ServerParams(busy_rtf=rtf, shm=not args.no_shm)
+        params = ServerParams(dt_s=TIMESTEP_S, busy_rtf=rtf, shm=not args.no_shm)
     except ValueError as e:
         raise InvalidInput(str(e)) from e
     scene = {"category": args.category, "instance": args.instance or DEFAULT_INSTANCE[args.category],
@@ -48,6 +50,10 @@ def run(args: argparse.Namespace) -> int:
                      port=args.port, listen=listen, params=params, scene=scene)
     sys.stderr.write(f"regrasp sim: loading {scene['category']} {scene['instance']!r} "
                      f"(yaw {scene['yaw_deg']:g} deg, seed {scene['seed']})\n")
-    serve_until_signal(spec, on_ready=lambda: sys.stderr.write(f"regrasp sim: serving on {listen}\n"))
+    def announce() -> None:
+        sys.stderr.write(f"regrasp sim: serving on {listen}\n")
+        sys.stderr.flush()
+
+    serve_until_signal(spec, on_ready=announce)
     sys.stderr.write("regrasp sim: stopped\n")
     return 0

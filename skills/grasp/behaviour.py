@@ -27,9 +27,15 @@ def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndar
 
 
 def object_radius(registration: Any) -> float:
-    """Bounding-sphere radius of the registered mesh [m]."""
+    """Bounding-sphere radius of the registered mesh about its box centre [m]."""
     v = np.asarray(registration.deformed_mesh.vertices)
-    return float(np.linalg.norm(v - v.mean(axis=0), axis=1).max())
+    return float(np.linalg.norm(v - 0.5 * (v.min(axis=0) + v.max(axis=0)), axis=1).max())
+
+
+def _center_object(registration: Any) -> np.ndarray:
+    """Box centre of the registered mesh in its object frame (3,) [m]."""
+    v = np.asarray(registration.mesh_in_object_frame().vertices)
+    return 0.5 * (v.min(axis=0) + v.max(axis=0))
 
 
 class Prepare(SkillBehaviour):
@@ -94,9 +100,10 @@ class SupportiveGrasp(SkillBehaviour):
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
             ctx.recorder.save_image(f"lifted_{self.attempt():02d}", frame.rgb, frame.depth)
-        expected = T_world_ee @ T_ee_object
-        n_seen = points_near(frame.depth, frame.K, frame.T_world_camera, expected[:3, 3], object_radius(reg),
-                             exclude_center_world=T_world_ee[:3, 3], exclude_radius_m=0.05)
+        center = T_world_ee @ T_ee_object @ np.append(_center_object(reg), 1.0)
+        n_seen = points_near(frame.depth, frame.K, frame.T_world_camera, center[:3], object_radius(reg),
+                             exclude_center_world=T_world_ee[:3, 3], exclude_radius_m=0.06,
+                             min_z_world=robot.table.top_z + 0.03)
         if n_seen < 50:
             return Failed("grasp_missed", f"the camera sees only {n_seen} points where the lifted object should be",
                           {"points": n_seen})

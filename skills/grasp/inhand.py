@@ -58,19 +58,20 @@ def fingers_hold(positions: dict[str, float], open_q: dict[str, float], closed_q
 
 def points_near(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, center_world: np.ndarray,
                 radius_m: float, exclude_center_world: np.ndarray | None = None,
-                exclude_radius_m: float = 0.0) -> int:
+                exclude_radius_m: float = 0.0, min_z_world: float = -np.inf) -> int:
     """Count depth points within ``radius_m`` of ``center_world`` (minus an excluded sphere).
 
     Args:
         depth: (H, W) [m]; 0/NaN missing. K: (3, 3). T_world_camera: (4, 4) optical frame.
         center_world: (3,) [m]. exclude_center_world: (3,) e.g. the gripper palm [m].
+        min_z_world: only points above this height count (e.g. clear of the table) [m].
     """
     v, u = np.nonzero(np.isfinite(depth) & (depth > 0))
     z = depth[v, u].astype(float)
     x = (u - K[0, 2]) * z / K[0, 0]
     y = (v - K[1, 2]) * z / K[1, 1]
     p = np.stack([x, y, z], axis=1) @ T_world_camera[:3, :3].T + T_world_camera[:3, 3]
-    near = np.linalg.norm(p - center_world, axis=1) < radius_m
+    near = (np.linalg.norm(p - center_world, axis=1) < radius_m) & (p[:, 2] > min_z_world)
     if exclude_center_world is not None and exclude_radius_m > 0:
         near &= np.linalg.norm(p - exclude_center_world, axis=1) > exclude_radius_m
     return int(near.sum())

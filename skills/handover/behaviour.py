@@ -46,11 +46,12 @@ class Handover(SkillBehaviour):
         if not pre.found:
             return Failed("ik_failed", f"functional pregrasp at the handover: {pre.reason}")
         actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
+        # the right hand ends next to the held object: near f* it may enter the object's bounding sphere
+        touch = (AllowedContact("right_hand", tuple(float(x) for x in plan.f_star[:3, 3]), 0.15),)
         goal = {**actions.arm_goal(ctx, "left", plan.q_left), **actions.arm_goal(ctx, "right", pre.q)}
-        failure = actions.move_joints(ctx, goal, cancel, "both arms to the handover pose")
+        failure = actions.move_joints(ctx, goal, cancel, "both arms to the handover pose", allowed=touch)
         if failure:
             return failure
-        touch = (AllowedContact("right_hand", tuple(float(x) for x in plan.f_star[:3, 3]), 0.15),)
         failure = actions.move_linear(ctx, "right", plan.f_star, cancel, "right hand approach", allowed=touch)
         if failure:
             return failure

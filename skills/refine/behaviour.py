@@ -53,7 +53,14 @@ class Refine(SkillBehaviour):
         radius = float(executed["radius_m"])
         kin.collision.set_held_object(radius, (T_ee_object_actual @ np.append(_center_object(reg), 1.0))[:3])
         actions.set_obstacles(kin, None)
-        free = ik.found and pre.found and kin.collision.is_free(q_handover, _touch(f_prime))
+        check = kin.collision.check(q_handover, _touch(f_prime)) if ik.found and pre.found else None
+        free = check is not None and check.free
+        if free:
+            why_not = ""
+        elif check is not None:
+            why_not = f"f' collides at q* ({check.reason}); "
+        else:
+            why_not = f"no IK for f' at q* ({ik.reason or pre.reason}); "
         kin.collision.set_held_object(None)
         feedback = (f"T_view {result.rotation_deg:.1f} deg / {result.translation_m * 1000:.1f} mm, "
                     f"fitness {result.fitness:.2f}")
@@ -69,8 +76,9 @@ class Refine(SkillBehaviour):
                                       q_ref_left=plan.q_left, q_ref_right=plan.q_right)
         components["handover_pose_computation"] = replanned.seconds
         if not replanned.found:
-            return Failed("handover_infeasible", f"after in-hand correction: {replanned.reason}",
-                          {"rejected": replanned.rejected}, components)
+            return Failed("handover_infeasible", f"after in-hand correction: {why_not}{replanned.reason}",
+                          {"rejected": replanned.rejected, "T_view_deg": result.rotation_deg,
+                           "T_view_m": result.translation_m}, components)
         return Done({keys.IN_HAND: result, keys.PLAN: _replace(replanned, grasp_index=plan.grasp_index),
                      keys.EXECUTED_GRASP: executed}, components, feedback=feedback + ", handover re-planned")
 

@@ -1,0 +1,62 @@
+"""Leaf ``Observe``: bring the held object to the view pose f_o (camera z + 0.6 m, approach along
+the camera axis, sampled around for feasibility) and capture it; writes ``view`` and ``view_frame``.
+
+``params.view_index`` (raised by the OtherViewPose retry) picks the next-best feasible pose.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+import numpy as np
+
+from executive.blackboard import actions, keys
+from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from skills.grasp.inhand import fingers_hold
+from skills.observe.view_pose import ViewPoseParams, compute_view_pose
+
+
+class Observe(SkillBehaviour):
+    STAGE = "observe"
+    READS = (keys.EXECUTED_GRASP, keys.REGISTRATION)
+    WRITES = (keys.VIEW, keys.VIEW_FRAME)
+
+    def gather(self) -> dict[str, Any]:
+        inputs = super().gather()
+        inputs["view_index"] = int((self.bb.get(keys.PARAMS) or {}).get("view_index", 0))
+        return inputs
+
+    def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
+        ctx = self.context
+        assert ctx is not None
+        executed, reg = inputs[keys.EXECUTED_GRASP], inputs[keys.REGISTRATION]
+        robot = ctx.robot
+        kin = actions.kinematics(ctx)
+        actions.set_obstacles(kin, None)
+        v = np.asarray(reg.mesh_in_object_frame().vertices)
+        center_object = np.append(0.5 * (v.min(axis=0) + v.max(axis=0)), 1.0)
+        kin.collision.set_held_object(float(executed["radius_m"]), (executed["T_ee_object"] @ center_object)[:3])
+        params = ctx.tree.skill_params("observe", ViewPoseParams)
+        view = compute_view_pose(kin.collision, actions.measured_q(ctx), params, skip=inputs["view_index"],
+                                 rng=np.random.default_rng(int(ctx.rng.integers(1 << 30))))
+        components = {"observation_pose_computation": view.seconds}
+        if not view.found:
+            kin.collision.set_held_object(None)
+            return Failed("ik_failed", f"no feasible view pose: {view.reason}",
+                          {"candidates_tried": view.candidates_tried}, components)
+        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", view.q_left), cancel, "to the view pose")
+        kin.collision.set_held_object(None)
+        if failure:
+            return Failed(failure.cause, failure.message, failure.evidence, components)
+        q = actions.measured_q(ctx)
+        hold = fingers_hold(q, robot.hand_preset("left", "open"), robot.hand_preset("left", "closed"))
+        if not hold.held:
+            return Failed("object_dropped", f"the object left the gripper on the way: {hold.reason}", {}, components)
+        frame = ctx.client.capture(robot.camera.name)
+        if ctx.recorder is not None:
+            ctx.recorder.save_image(f"view_{inputs['view_index']:02d}", frame.rgb, frame.depth)
+        T_world_ee = kin.model.fk(q, robot.frames["left_ee"])
+        return Done({keys.VIEW: {"T_world_ee": T_world_ee, "view_index": inputs["view_index"]},
+                     keys.VIEW_FRAME: frame}, components,
+                    feedback=f"view pose {inputs['view_index']} ({view.candidates_tried} candidates)")
