@@ -3,6 +3,10 @@
 A backend is the robot side: the PyBullet stand-in (``sim.backend.SimBackend``) or, later,
 real hardware. The server calls it from one thread at a time (it holds a lock), so a
 backend need not be thread-safe. Time is robot time; ``step`` advances it.
+
+Optional (duck-typed, not part of the Protocol): ``scene_at_rest() -> bool``; while it returns
+False the server steps as fast as possible even with no trajectory or hand command (e.g. a
+dropped object still rolling), and ``close()``, called when a served process ends.
 """
 
 from __future__ import annotations

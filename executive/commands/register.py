@@ -32,24 +32,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--yaw", type=float, default=0.0, help="yaw of the lying object [deg] (default 0)")
 
 
-def surface_distances(mesh: Any, points: np.ndarray) -> np.ndarray:
-    """Unsigned distance [m] of (N, 3) points to a triangle mesh (open3d ray-casting scene)."""
-    import open3d as o3d
-
-    scene = o3d.t.geometry.RaycastingScene()
-    scene.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, dtype=np.float32)),
-                        o3d.core.Tensor(np.asarray(mesh.faces, dtype=np.uint32)))
-    return scene.compute_distance(o3d.core.Tensor(points.astype(np.float32))).numpy().astype(float)
-
-
-def chamfer_m(mesh_a: Any, mesh_b: Any, n_points: int, seed: int) -> float:
-    """Symmetric Chamfer distance [m]: the mean of both directions' mean point-to-surface distances."""
-    import trimesh
-
-    a, _ = trimesh.sample.sample_surface(mesh_a, n_points, seed=seed)
-    b, _ = trimesh.sample.sample_surface(mesh_b, n_points, seed=seed + 1)
-    return 0.5 * float(np.mean(surface_distances(mesh_b, np.asarray(a)))
-                       + np.mean(surface_distances(mesh_a, np.asarray(b))))
+def pose_error(T_estimate: np.ndarray, T_true: np.ndarray) -> dict[str, float]:
+    """Translation [m] and rotation [deg] between an estimated and the true object frame."""
+    d = np.linalg.inv(T_true) @ T_estimate
+    cos = np.clip((np.trace(d[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)
+    return {"translation_error_m": float(np.linalg.norm(d[:3, 3])),
+            "rotation_error_deg": float(np.degrees(np.arccos(cos)))}
 
 
 def _write(path: str | None, result: dict[str, Any]) -> None:
@@ -64,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
     from skills.objects.instance import load_instance
     from skills.perceive.geometric import perceive_geometric
     from skills.perceive.params import params_for_category
+    from skills.register.metrics import chamfer_m
     from skills.register.params import ScaledRigidParams
     from skills.register.scaled_rigid import register_observation
 
@@ -109,16 +98,14 @@ def run(args: argparse.Namespace) -> int:
     fp_true = np.asarray(truth["functional_point_world"], dtype=float)
     true_mesh = instance.load_mesh()
     true_mesh.apply_transform(T_true)
-    perceived = np.linalg.inv(T_true) @ obs.T_world_object
     result.update(
         functional_point_error_m=float(np.linalg.norm(reg.functional_point_world - fp_true)),
         chamfer_m=chamfer_m(reg.deformed_mesh, true_mesh, CHAMFER_POINTS, args.seed),
         outcome="success", scale=[float(s) for s in reg.scale],
         perception={"score": obs.score, "n_points": int(len(obs.points_world)),
-                    "translation_error_m": float(np.linalg.norm(perceived[:3, 3])),
-                    "rotation_error_deg": float(np.degrees(np.arccos(np.clip((np.trace(perceived[:3, :3]) - 1) / 2,
-                                                                             -1.0, 1.0))))},
-        registration={"score": reg.score, "residual_m": reg.residual_m})
+                    **pose_error(obs.T_world_object, T_true)},
+        registration={"score": reg.score, "residual_m": reg.residual_m, "reason": reg.reason,
+                      **pose_error(reg.T_world_object, T_true)})
     _write(args.json, result)
     print(f"regrasp register: {args.category} {instance.name}: functional point error "
           f"{1000 * result['functional_point_error_m']:.1f} mm, chamfer {1000 * result['chamfer_m']:.1f} mm, "

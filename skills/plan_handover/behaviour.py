@@ -14,13 +14,6 @@ from skills.plan_handover.algorithm import plan_handover
 from skills.plan_handover.params import HandoverParams
 
 
-def bounding_sphere(registration: Any) -> tuple[float, np.ndarray]:
-    """Radius [m] and centre (3,) world of the registered mesh's bounding sphere."""
-    v = np.asarray(registration.deformed_mesh.vertices)
-    c = 0.5 * (v.min(axis=0) + v.max(axis=0))
-    return float(np.linalg.norm(v - c, axis=1).max()), c
-
-
 class PlanHandover(SkillBehaviour):
     """Algorithm 1 over the sampled supportive grasps; writes ``plan``."""
 
@@ -34,10 +27,10 @@ class PlanHandover(SkillBehaviour):
         reg, grasps, obs = inputs[keys.REGISTRATION], inputs[keys.GRASPS], inputs[keys.OBSERVATION]
         kin = actions.kinematics(ctx)
         actions.set_obstacles(kin, obs.points_world)
-        radius, center = bounding_sphere(reg)
         params = ctx.tree.skill_params("plan_handover", HandoverParams, seed=int(ctx.rng.integers(1 << 30)))
         plan = plan_handover(grasps.grasps, reg.T_world_palm_functional, kin.model, kin.collision, params,
-                             T_world_object=reg.T_world_object, object_radius_m=radius, object_center_world=center,
+                             T_world_object=reg.T_world_object,
+                             object_points_world=np.asarray(reg.deformed_mesh.vertices),
                              q_base=kin.model.full_q(actions.measured_q(ctx)))
         components = {"handover_pose_computation": plan.seconds}
         if not plan.found:
@@ -73,7 +66,8 @@ class DirectPlan(SkillBehaviour):
         grasp = kin.model.ik("right", T_grasp, q_ref=pre.q, q_full=q_now)
         if not grasp.found:
             return Failed("ik_failed", f"functional grasp not reachable from the table: {grasp.reason}")
-        touch = (AllowedContact("right_hand", tuple(float(v) for v in T_grasp[:3, 3]), 0.10),)
+        p = T_grasp[:3, 3]
+        touch = (AllowedContact("right_hand", (float(p[0]), float(p[1]), float(p[2])), 0.10),)
         q_closed = q_now.copy()  # the closed fingers wrap around the object: they must clear the table
         for joint, value in ctx.category.grasp.closed_map().items():
             q_closed[kin.model.index[joint]] = value

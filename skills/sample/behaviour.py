@@ -29,10 +29,12 @@ class Sample(SkillBehaviour):
 
     def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
         assert self.context is not None
-        cat = self.context.category
-        params = self.context.tree.skill_params(
+        ctx = self.context
+        cat = ctx.category
+        params = ctx.tree.skill_params(
             "sample", SampleParams, n_cameras=inputs["n_cameras"], width_min_m=cat.gripper_width_min_m,
-            width_max_m=cat.gripper_width_max_m, seed=int(self.context.rng.integers(1 << 30)))
+            width_max_m=cat.gripper_width_max_m, support_z_m=ctx.robot.table.top_z,
+            seed=int(ctx.rng.integers(1 << 30)))
         result = sample_supportive_grasps(inputs[keys.REGISTRATION].deformed_mesh, params)
         components = {"supportive_grasp_sampling": result.seconds}
         if not result.found:

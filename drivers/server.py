@@ -1,0 +1,434 @@
+"""The robot side of the wire protocol (DESIGN.md §5): :class:`DriverServer` wraps a backend.
+
+Its zenoh session is a router on ``tcp/127.0.0.1:<port>`` (another address only when given
+``listen``). One lock guards every backend call. A stepping thread advances the backend: as fast as
+it steps while something moves (a trajectory, a hand command, a scene not at rest), at ``idle_rtf``
+x real time otherwise, so an idle server sleeps. Queryables reply at once (goal, cancel) or from
+worker threads (result, hand, capture, sim) so that zenoh's own threads are never blocked.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import logging
+import threading
+import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any
+
+import numpy as np
+import zenoh
+
+from drivers import codec
+from drivers.backend import Backend
+from drivers.codec_camera import encode_camera_info, encode_image, encode_transform
+from drivers.errors import ESTOP_PREFIX, DriverError
+from drivers.goals import ABORTED, SUCCEEDED, Goal, GoalBook
+from drivers.keys import HAND_SIDES, Keys
+from drivers.safety import LimitTable, check_goal
+from drivers.server_params import ServerParams
+from drivers.shm import ShmPool
+from drivers.types import TrajectoryData
+from drivers.zconfig import DEFAULT_PORT, loopback, open_session, router_config
+from skills.errors import InvalidInput
+from skills.kinematics.robot_config import RobotConfig
+
+log = logging.getLogger(__name__)
+
+
+class DriverServer:
+    """Serve ``backend`` over zenoh until :meth:`close` (use as a context manager).
+
+    Args:
+        backend: the robot (see :class:`drivers.backend.Backend`).
+        config: robot config; its name sets the key prefix ``rbt/<name>/``.
+        port: loopback TCP port of the router.
+        listen: endpoint to listen on instead of loopback (e.g. ``tcp/0.0.0.0:7447``).
+        params: stepping, timing and safety parameters.
+    """
+
+    def __init__(self, backend: Backend, config: RobotConfig, port: int = DEFAULT_PORT, *,
+                 listen: str | None = None, params: ServerParams | None = None) -> None:
+        self.backend = backend
+        self.config = config
+        self.params = params or ServerParams()
+        self.endpoint = listen or loopback(port)
+        self.keys = Keys(config.name)
+        self.limits = backend.joint_limits()
+        self._limit_table = LimitTable(self.limits)
+        self._names = tuple(backend.joint_names())
+        self._lock = threading.RLock()
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._contending = 0
+        self._goals = GoalBook()
+        self._hands_pending: dict[str, float] = {}  # side -> robot time it gives up
+        self._hand_done: dict[str, threading.Event] = {}
+        self._estop = False
+        self._estop_stamp_s: float | None = None
+        self._executives = 0
+        self._hold_reason = ""
+        self._session: zenoh.Session | None = None
+        self._decls: list[Any] = []
+        self._threads: list[threading.Thread] = []
+        self._pool = ThreadPoolExecutor(max_workers=32, thread_name_prefix="driver-query")
+        self._shm = ShmPool(self.params.shm_pool_bytes, self.params.shm)
+        self._supports_sim = all(callable(getattr(backend, m, None)) for m in ("reset_scene", "evaluate"))
+
+    # --- lifecycle ---------------------------------------------------------------------------
+    def __enter__(self) -> DriverServer:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def start(self) -> None:
+        """Open the router session, declare every key, start stepping; the alive token comes last."""
+        s = self._session = open_session(router_config(self.endpoint, shm=self.params.shm),
+                                         f"driver router on {self.endpoint}")
+        k = self.keys
+        self._pub_joints = s.declare_publisher(k.joints, congestion_control=zenoh.CongestionControl.DROP,
+                                               express=True)
+        self._pub_safety = s.declare_publisher(k.safety_state)
+        self._decls += [self._pub_joints, self._pub_safety]
+        self._queryable(k.goal, self._on_goal)
+        self._queryable(k.cancel, self._on_cancel)
+        self._queryable(k.result, self._on_result_query)
+        for side in HAND_SIDES:
+            self._queryable(k.hand(side), self._worker(functools.partial(self._on_hand, side=side)))
+        cam = self.config.camera.name
+        self._queryable(k.capture(cam), self._worker(lambda q: self._on_capture(q, cam)))
+        if self._supports_sim:
+            self._queryable(k.sim_reset, self._worker(self._on_sim_reset))
+            self._queryable(k.sim_evaluate, self._worker(self._on_sim_evaluate))
+        self._decls.append(s.declare_subscriber(k.estop, self._on_estop))
+        self._decls.append(s.declare_subscriber(k.reset, self._on_reset))
+        self._decls.append(s.liveliness().declare_subscriber(k.alive_executive, self._on_executive, history=True))
+        for target in (self._step_loop, self._safety_loop):
+            t = threading.Thread(target=target, name=f"driver-{target.__name__}", daemon=True)
+            t.start()
+            self._threads.append(t)
+        self._decls.append(s.liveliness().declare_token(k.alive_driver))
+        log.info("driver %s serving on %s (shm: %s)", self.config.name, self.endpoint,
+                 "on" if self._shm.available else self._shm.reason)
+
+    def close(self) -> None:
+        """Stop stepping, undeclare everything and close the session (idempotent)."""
+        self._stop.set()
+        self._wake.set()
+        for t in self._threads:
+            t.join(timeout=2.0)
+        self._threads.clear()
+        self._pool.shutdown(wait=True, cancel_futures=True)
+        for d in reversed(self._decls):
+            try:
+                d.undeclare()
+            except Exception:  # already gone with a closing session
+                pass
+        self._decls.clear()
+        if self._session is not None:
+            session, self._session = self._session, None
+            try:
+                session.close()
+            except Exception as e:  # a peer frozen mid-close
+                log.warning("closing the zenoh session failed: %s", e)
+
+    def wait_closed(self, stop: threading.Event) -> None:
+        """Block until ``stop`` is set (signal handlers set it), then close."""
+        while not stop.wait(0.2):
+            pass
+        self.close()
+
+    # --- backend access ----------------------------------------------------------------------
+    def _locked(self) -> _Contend:
+        return _Contend(self)
+
+    @property
+    def estopped(self) -> bool:
+        return self._estop
+
+    def _busy(self) -> bool:
+        if self._goals.active is not None or self._hands_pending:
+            return True
+        at_rest = getattr(self.backend, "scene_at_rest", None)
+        return bool(callable(at_rest) and not at_rest())
+
+    def _hold(self, error: str, message: str) -> None:
+        """Hold position now and abort the active goal with ``error`` (caller holds the lock)."""
+        self.backend.hold()
+        self._hold_reason = error
+        self._goals.finish(self.backend.time_s(), ABORTED, error, message)
+
+    # --- stepping ----------------------------------------------------------------------------
+    def _step_loop(self) -> None:
+        p = self.params
+        next_pub = self.backend.time_s()
+        wall0, robot0, was_busy = time.perf_counter(), 0.0, None
+        while not self._stop.is_set():
+            with self._lock:
+                busy = self._busy()
+                if busy != was_busy:
+                    wall0, robot0, was_busy = time.perf_counter(), self.backend.time_s(), busy
+                try:
+                    self.backend.step(p.dt_s if busy else max(p.dt_s, p.idle_dt_s))
+                    now = self.backend.time_s()
+                    self._after_step(now)
+                    js = self.backend.joint_state() if now >= next_pub else None
+                except Exception:
+                    log.exception("backend step failed; holding")
+                    self._hold("backend", "backend step raised")
+                    js = None
+                    now = self.backend.time_s()
+            if js is not None:
+                # a fixed schedule in robot time (steps need not divide the period), no bursts after a lag
+                next_pub = max(next_pub + p.state_period_s, now - 0.5 * p.state_period_s)
+                self._pub_joints.put(codec.encode_joint_state(js))
+            rtf = p.busy_rtf if busy else p.idle_rtf
+            if rtf is not None:
+                lag = wall0 + (now - robot0) / rtf - time.perf_counter()
+                if lag > 0 and self._wake.wait(lag):
+                    self._wake.clear()
+                    wall0, robot0, was_busy = time.perf_counter(), now, None
+            else:  # flat out, but hand the GIL over every step and the lock to a waiting handler
+                time.sleep(1e-4 if self._contending else 0.0)
+
+    def _after_step(self, now: float) -> None:
+        goal = self._goals.active
+        if goal is not None:
+            if self.backend.trajectory_done():
+                err = self.backend.tracking_error()
+                worst = max(err.values(), default=0.0)
+                if worst <= self.params.tracking_tol:
+                    self._goals.finish(now, SUCCEEDED, tracking_error_max=worst)
+                else:
+                    joint = max(err, key=lambda n: err[n])
+                    self._goals.finish(now, ABORTED, "tracking",
+                                       f"{joint} ended {worst:.3g} rad from its goal", worst)
+            elif now > goal.deadline_s:
+                self._hold("deadline", f"goal still running {self.params.deadline_margin_s} s after "
+                           f"its {goal.duration_s:.3g} s duration; holding")
+        for side, t_end in list(self._hands_pending.items()):
+            if self.backend.hand_settled(side) is not None or now > t_end:
+                del self._hands_pending[side]
+                self._hand_done[side].set()
+
+    # --- zenoh plumbing ----------------------------------------------------------------------
+    def _queryable(self, key: str, handler: Callable[[zenoh.Query], None]) -> None:
+        assert self._session is not None
+        self._decls.append(self._session.declare_queryable(key, lambda q: self._guard(q, handler)))
+
+    def _guard(self, query: zenoh.Query, handler: Callable[[zenoh.Query], None]) -> None:
+        try:
+            handler(query)
+        except (DriverError, InvalidInput) as e:  # bad payloads and what the backend refuses
+            _reply_err(query, str(e))
+        except Exception as e:
+            log.exception("handler of %s failed", query.key_expr)
+            _reply_err(query, f"internal error: {type(e).__name__}: {e}")
+
+    def _worker(self, handler: Callable[[zenoh.Query], None]) -> Callable[[zenoh.Query], None]:
+        """Run ``handler`` on the worker pool (it may wait for robot time to pass)."""
+        def submit(query: zenoh.Query) -> None:
+            self._pool.submit(self._guard, query, handler)
+        return submit
+
+    # --- motion ------------------------------------------------------------------------------
+    def _on_goal(self, query: zenoh.Query) -> None:
+        traj = codec.decode_trajectory(_payload(query))
+        with self._locked():
+            if self._estop:
+                return _reply_err(query, f"{ESTOP_PREFIX}: goal refused until safety/reset")
+            current = self.backend.joint_state().as_dict()
+            check = check_goal(traj, self._limit_table, current, self.params.safety)
+            if not check.ok or check.trajectory is None:
+                return _reply_err(query, f"goal rejected: {check.reason}")
+            now = self.backend.time_s()
+            if self._goals.active is not None:
+                self._goals.finish(now, ABORTED, "preempted", "replaced by a newer goal")
+            goal = self._start(check.trajectory, now)
+        self._wake.set()  # the stepper runs flat out from now on
+        query.reply(query.key_expr, codec.encode_json({"goal_id": goal.goal_id, "start_s": goal.start_s,
+                                                       "duration_s": goal.duration_s}))
+        query.drop()
+
+    def _start(self, traj: TrajectoryData, now: float) -> Goal:
+        self.backend.start_trajectory(traj)
+        self._hold_reason = ""
+        return self._goals.new(traj.joint_names, now, traj.duration_s, self.params.deadline_margin_s)
+
+    def _on_cancel(self, query: zenoh.Query) -> None:
+        obj = codec.decode_json_object(_payload(query), ("goal_id",))
+        with self._locked():
+            active = self._goals.active
+            cancelled = active is not None and obj["goal_id"] in (active.goal_id, "*")
+            if cancelled:
+                self._hold("cancelled", "cancelled by the client")
+        query.reply(query.key_expr, codec.encode_json({"goal_id": obj["goal_id"], "cancelled": cancelled}))
+        query.drop()
+
+    def _on_result_query(self, query: zenoh.Query) -> None:
+        """Reply at once when the goal has ended, else wait for it on the worker pool."""
+        goal_id = str(codec.decode_json_object(_payload(query), ("goal_id",))["goal_id"])
+        with self._locked():
+            done = self._goals.done_event(goal_id)
+        if done is None or done.is_set():
+            self._reply_result(query, goal_id, done)
+        else:
+            self._pool.submit(self._guard, query, functools.partial(self._reply_result, goal_id=goal_id, done=done))
+
+    def _reply_result(self, query: zenoh.Query, goal_id: str, done: threading.Event | None) -> None:
+        """Wait (robot time passes meanwhile) until ``goal_id`` ended, then reply its JSON."""
+        while done is not None and not done.wait(0.1) and not self._stop.is_set():
+            pass
+        with self._locked():
+            goal = self._goals.get(goal_id)
+            reply = (goal.as_json() if goal is not None else
+                     {"goal_id": goal_id, "status": ABORTED, "error": "unknown_goal",
+                      "message": f"no goal {goal_id!r} on this driver"})
+        query.reply(query.key_expr, codec.encode_json(reply))
+        query.drop()
+
+    # --- hands -------------------------------------------------------------------------------
+    def _on_hand(self, query: zenoh.Query, side: str) -> None:
+        cmd = codec.decode_joint_state(_payload(query))
+        valid = self.config.groups[f"{side}_hand"]
+        bad = [n for n in cmd.names if n not in valid]
+        if bad or not cmd.names:
+            return _reply_err(query, f"hand command names {bad or 'no joints'}; valid {side} hand joints: "
+                              f"{', '.join(valid)}")
+        if not (np.all(np.isfinite(cmd.position)) and np.all(np.isfinite(cmd.effort))) or (cmd.effort < 0).any():
+            return _reply_err(query, "hand command has non-finite positions or negative/non-finite efforts")
+        for n, q in zip(cmd.names, cmd.position, strict=True):
+            lim = self.limits[n]
+            if not lim.lower - 1e-6 <= q <= lim.upper + 1e-6:
+                return _reply_err(query, f"{n} = {q:.6g} outside [{lim.lower:.6g}, {lim.upper:.6g}]")
+        with self._locked():
+            if self._estop:
+                return _reply_err(query, f"{ESTOP_PREFIX}: hand command refused until safety/reset")
+            self.backend.command_hand(side, dict(zip(cmd.names, map(float, cmd.position), strict=True)),
+                                      dict(zip(cmd.names, map(float, cmd.effort), strict=True)))
+            done = self._hand_done[side] = threading.Event()
+            self._hands_pending[side] = self.backend.time_s() + self.params.hand_timeout_s
+        self._wake.set()
+        while not done.wait(0.1) and not self._stop.is_set():
+            pass
+        with self._locked():
+            result = self.backend.hand_settled(side)
+            if result is None:
+                state = self.backend.joint_state()
+                idx = [state.names.index(n) for n in valid]
+                js = type(state)(tuple(valid), state.position[idx], state.velocity[idx], state.effort[idx],
+                                 state.stamp_s)
+                meta = {"settled": False, "stalled": []}
+            else:
+                js, meta = result.state, {"settled": result.settled, "stalled": list(result.stalled)}
+        query.reply(query.key_expr, codec.encode_joint_state(js), attachment=json.dumps(meta).encode())
+        query.drop()
+
+    # --- camera ------------------------------------------------------------------------------
+    def _on_capture(self, query: zenoh.Query, camera: str) -> None:
+        with self._locked():
+            frame = self.backend.capture(camera)
+        cam_frame = self.config.frames["camera"]
+        h, w = frame.depth.shape
+        t = frame.stamp_s
+        parts = {"rgb": self._shm.wrap(encode_image(frame.rgb, "rgb8", t, cam_frame)),
+                 "depth": self._shm.wrap(encode_image(frame.depth, "32FC1", t, cam_frame)),
+                 "info": encode_camera_info(frame.K, w, h, t, cam_frame),
+                 "pose": encode_transform(frame.T_world_camera, t, "world", cam_frame)}
+        for part, payload in parts.items():
+            query.reply(self.keys.camera_part(camera, part), payload)
+        query.drop()
+
+    # --- safety ------------------------------------------------------------------------------
+    def _on_estop(self, sample: zenoh.Sample) -> None:
+        try:
+            engage = codec.decode_bool(sample.payload.to_bytes())
+        except DriverError:
+            log.warning("malformed e-stop payload; engaging anyway")  # fail safe
+            engage = True
+        if engage:
+            with self._locked():
+                if not self._estop:
+                    self._estop, self._estop_stamp_s = True, self.backend.time_s()
+                self._hold("estop", "emergency stop")
+            self._publish_safety()
+
+    def _on_reset(self, sample: zenoh.Sample) -> None:
+        try:
+            ok = codec.decode_bool(sample.payload.to_bytes())
+        except DriverError:
+            log.warning("malformed safety/reset payload ignored")
+            return
+        if ok:
+            with self._locked():
+                self._estop, self._hold_reason = False, ""
+            self._publish_safety()
+
+    def _on_executive(self, sample: zenoh.Sample) -> None:
+        with self._locked():
+            if sample.kind == zenoh.SampleKind.PUT:
+                self._executives += 1
+            else:
+                self._executives = max(0, self._executives - 1)
+                if self._executives == 0:
+                    self._hold("executive_lost", "the executive's liveliness token disappeared")
+        self._publish_safety()
+
+    def safety_state(self) -> dict[str, Any]:
+        """The JSON of safety/state: e-stop, why the robot holds, executive presence, robot time."""
+        with self._locked():
+            active = self._goals.active
+            return {"estop": self._estop, "estop_stamp_s": self._estop_stamp_s, "holding": self._hold_reason,
+                    "executive_alive": self._executives > 0, "time_s": self.backend.time_s(),
+                    "active_goal": None if active is None else active.goal_id}
+
+    def _publish_safety(self) -> None:
+        if self._session is not None and not self._stop.is_set():
+            self._pub_safety.put(codec.encode_json(self.safety_state()))
+
+    def _safety_loop(self) -> None:
+        while not self._stop.wait(self.params.safety_period_s):
+            self._publish_safety()
+
+    # --- sim only ----------------------------------------------------------------------------
+    def _on_sim_reset(self, query: zenoh.Query) -> None:
+        spec = codec.decode_json_object(_payload(query))
+        with self._locked():
+            self._hold("cancelled", "scene reset")
+            out = self.backend.reset_scene(spec)
+        query.reply(query.key_expr, codec.encode_json(out))
+        query.drop()
+
+    def _on_sim_evaluate(self, query: zenoh.Query) -> None:
+        with self._locked():
+            out = self.backend.evaluate()
+        query.reply(query.key_expr, codec.encode_json(out))
+        query.drop()
+
+
+class _Contend:
+    """The server lock, flagged so the stepping thread yields while a handler waits for it."""
+
+    def __init__(self, server: DriverServer) -> None:
+        self._s = server
+
+    def __enter__(self) -> None:
+        self._s._contending += 1
+        self._s._lock.acquire()
+        self._s._contending -= 1
+
+    def __exit__(self, *exc: object) -> None:
+        self._s._lock.release()
+
+
+def _payload(query: zenoh.Query) -> bytes:
+    return b"" if query.payload is None else query.payload.to_bytes()
+
+
+def _reply_err(query: zenoh.Query, reason: str) -> None:
+    query.reply_err(reason.encode())
+    query.drop()

@@ -1,0 +1,261 @@
+"""Joint-space motion planning of one or both arms with OMPL RRT-Connect against CollisionModel.
+
+Recipe (``plan_motion``):
+1. start and goal must be collision-free;
+2. the straight joint-space segment is tried first (checked at the fine resolution);
+3. else OMPL RRT-Connect searches with edges checked at ``search_resolution_m`` of Cartesian
+   motion, the solution is shortcut by OMPL's PathSimplifier (reduceVertices,
+   partialShortcutPath, reduceVertices; bounded attempts);
+4. every edge of the result is re-checked at ``cartesian_resolution_m`` (default 1 cm of
+   motion of any robot point, see :mod:`skills.motion.resolution`); if one fails, the search
+   is repeated once with the fine resolution.
+The joints not planned keep their ``q_start`` values throughout.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from skills.errors import InvalidInput
+from skills.kinematics.collision import AllowedContact, CollisionModel
+from skills.kinematics.model import FullConfig
+from skills.motion.resolution import edge_free, joint_resolution
+
+ou.setLogLevel(ou.LogLevel.LOG_ERROR)
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    """Parameters of :func:`plan_motion`.
+
+    Attributes:
+        timeout_s: OMPL search time limit per attempt [s].
+        shortcut_steps: attempts of OMPL's PathSimplifier.reduceVertices and then of
+            partialShortcutPath (bounded work; 0 disables shortcutting).
+        simplify_s: extra time for OMPL's full ``simplify`` on top [s] (0: skip; it can overrun
+            its budget with a Python validity checker).
+        cartesian_resolution_m: final edge check: max motion of any robot point between checks [m].
+        search_resolution_m: same during the RRT-Connect search [m] (>= the final one).
+        range_rad: RRT-Connect extension length [rad] (0: OMPL's default).
+        held_extent_m: reach of a held object beyond the last joint [m] (enlarges the lever arms;
+            the sphere of ``CollisionModel.set_held_object`` is included automatically).
+        fix_start_rad: if > 0 and the start collides (e.g. a freshly grasped object touching
+            the table), plan from the nearest of ``fix_start_samples`` random states within this
+            L-inf joint distance that is free (MoveIt's "fix start state"); the short escape
+            edge start -> fixed state is NOT collision-checked. 0 = fail instead.
+        fix_start_samples: random states tried when fixing the start.
+    """
+
+    timeout_s: float = 2.0
+    shortcut_steps: int = 40
+    simplify_s: float = 0.0
+    cartesian_resolution_m: float = 0.01
+    search_resolution_m: float = 0.03
+    range_rad: float = 0.6
+    held_extent_m: float = 0.0
+    fix_start_rad: float = 0.0
+    fix_start_samples: int = 200
+
+    def __post_init__(self) -> None:
+        if self.timeout_s <= 0 or self.simplify_s < 0 or self.cartesian_resolution_m <= 0 or self.shortcut_steps < 0:
+            raise InvalidInput("PlannerParams: timeout_s > 0, simplify_s >= 0, shortcut_steps >= 0, "
+                               "cartesian_resolution_m > 0")
+        if self.fix_start_rad < 0 or self.fix_start_samples < 1:
+            raise InvalidInput("PlannerParams: fix_start_rad >= 0, fix_start_samples >= 1")
+        if self.search_resolution_m < self.cartesian_resolution_m or self.range_rad < 0:
+            raise InvalidInput("PlannerParams: search_resolution_m >= cartesian_resolution_m, range_rad >= 0")
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """A planned joint path.
+
+    Attributes:
+        found: a collision-free path exists in ``path``.
+        path: (N, J) waypoints [rad] over ``joint_names`` (N >= 2; start first, goal last).
+        joint_names: the planned joints (group order).
+        reason: empty on success, else why.
+        seconds: wall time [s].
+        method: ``straight`` or ``rrt_connect``.
+        resolution_rad: the joint-space L2 step the path was verified at [rad].
+    """
+
+    found: bool
+    path: np.ndarray
+    joint_names: tuple[str, ...]
+    reason: str
+    seconds: float
+    method: str = ""
+    resolution_rad: float = 0.0
+
+
+def _groups_to_joints(cm: CollisionModel, groups: Sequence[str]) -> tuple[tuple[str, ...], np.ndarray, list[str]]:
+    robot = cm.robot
+    names: list[str] = []
+    arms: list[str] = []
+    for g in groups:
+        g = f"{g}_arm" if g in ("left", "right") else g
+        if g not in ("left_arm", "right_arm"):
+            raise InvalidInput(f"can plan only arm groups; got {g!r}; valid: left_arm, right_arm")
+        names += list(robot.cfg.groups[g])
+        arms.append(g.removesuffix("_arm"))
+    if len(set(names)) != len(names) or not names:
+        raise InvalidInput(f"groups must be distinct and non-empty, got {list(groups)}")
+    return tuple(names), np.array([robot.index[n] for n in names]), arms
+
+
+def plan_motion(cm: CollisionModel, q_start: FullConfig, q_goal: FullConfig,
+                groups: Sequence[str] = ("left_arm",), params: PlannerParams | None = None,
+                allowed: Sequence[AllowedContact] = (), rng: np.random.Generator | None = None) -> PlanResult:
+    """Plan a collision-free joint path for ``groups`` from ``q_start`` to ``q_goal``.
+
+    Args:
+        cm: collision model (static world, held object already set).
+        q_start: full configuration (dict or (31,)); fixes the joints not planned.
+        q_goal: full configuration; only the planned joints are used.
+        groups: ``left_arm`` and/or ``right_arm`` (``left`` / ``right`` accepted).
+        params: planner parameters.
+        allowed: allowed contacts during the whole motion (e.g. a hand on the object).
+        rng: seeds OMPL's process-wide RNG at the first plan of a process (OMPL cannot be
+            re-seeded later, so later plans are not reproducible bit for bit).
+
+    Returns:
+        PlanResult; ``found=False`` with a reason when start/goal collide or no path is found.
+    """
+    t0 = time.perf_counter()
+    params = params or PlannerParams()
+    robot = cm.robot
+    names, idx, arms = _groups_to_joints(cm, groups)
+    qs_full = robot.full_q(q_start)
+    qg_full = robot.full_q(q_goal)
+    a, b = qs_full[idx], qg_full[idx]
+    empty = np.zeros((0, len(names)))
+
+    def fail(why: str, method: str = "") -> PlanResult:
+        return PlanResult(False, empty, names, why, time.perf_counter() - t0, method)
+
+    lo, hi = robot.lower[idx], robot.upper[idx]
+    for label, q in (("start", a), ("goal", b)):
+        if np.any(q < lo - 1e-9) or np.any(q > hi + 1e-9):
+            return fail(f"{label} outside the joint limits")
+    fine = joint_resolution(cm, arms, params.cartesian_resolution_m, params.held_extent_m)
+    rng = rng if rng is not None else np.random.default_rng(0)
+    q_full = qs_full.copy()
+    q_full[idx] = b
+    res = cm.check(q_full, allowed)
+    if not res.free:
+        return fail(f"goal in collision: {res.reason}")
+    escape: list[np.ndarray] = []
+    res = cm.check(qs_full, allowed)
+    if not res.free:
+        fixed = _fix_start(cm, qs_full, idx, lo, hi, params, allowed, rng)
+        if fixed is None:
+            return fail(f"start in collision: {res.reason}")
+        escape, a = [a], fixed
+    ok, _ = edge_free(cm, qs_full, idx, a, b, fine, allowed)
+    if ok:
+        return PlanResult(True, np.stack([*escape, a, b]), names, "", time.perf_counter() - t0, "straight", fine)
+    seed = int(rng.integers(1, 2**31 - 1))
+    coarse = joint_resolution(cm, arms, params.search_resolution_m, params.held_extent_m)
+    why = ""
+    for attempt, res_rad in enumerate((coarse, fine)):
+        path, why = _rrt_connect(cm, qs_full, idx, a, b, lo, hi, res_rad, params, allowed, seed + attempt)
+        if path is None:
+            continue
+        bad = ""
+        for k in range(len(path) - 1):
+            ok, why_edge = edge_free(cm, qs_full, idx, path[k], path[k + 1], fine, allowed)
+            if not ok:
+                bad = f"edge {k}: {why_edge}"
+                break
+        if not bad:
+            return PlanResult(True, np.concatenate([np.array(escape).reshape(-1, len(names)), path]), names, "",
+                              time.perf_counter() - t0, "rrt_connect", fine)
+        why = f"path failed the fine check ({bad})"
+        if math.isclose(res_rad, fine):
+            break
+    return fail(why or "no path found", "rrt_connect")
+
+
+def _fix_start(cm: CollisionModel, q_full: np.ndarray, idx: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+               params: PlannerParams, allowed: Sequence[AllowedContact], rng: np.random.Generator) -> np.ndarray | None:
+    """The free state nearest to the (colliding) start among random samples in its L-inf box."""
+    if params.fix_start_rad <= 0:
+        return None
+    a = q_full[idx]
+    samples = a + rng.uniform(-params.fix_start_rad, params.fix_start_rad, (params.fix_start_samples, len(idx)))
+    samples = np.clip(samples, lo, hi)
+    q = q_full.copy()
+    for s in samples[np.argsort(np.linalg.norm(samples - a, axis=1))]:
+        q[idx] = s
+        if cm.is_free(q, allowed):
+            return s
+    return None
+
+
+_SEEDED: list[int] = []
+
+
+def _seed_once(seed: int) -> None:
+    """Seed OMPL's process-wide RNG; OMPL accepts this only before its first random number,
+    so only the first plan of a process is reproducible from ``rng``."""
+    if not _SEEDED:
+        ou.RNG.setSeed(seed)
+        _SEEDED.append(seed)
+
+
+def _rrt_connect(cm: CollisionModel, q_full: np.ndarray, idx: np.ndarray, a: np.ndarray, b: np.ndarray,
+                 lo: np.ndarray, hi: np.ndarray, resolution_rad: float, params: PlannerParams,
+                 allowed: Sequence[AllowedContact], seed: int) -> tuple[np.ndarray | None, str]:
+    """One OMPL RRT-Connect search and simplification; returns the waypoints (N, J) or None."""
+    n = len(idx)
+    _seed_once(seed)
+    space = ob.RealVectorStateSpace(n)
+    bounds = ob.RealVectorBounds(n)
+    for i in range(n):
+        bounds.setLow(i, float(lo[i]))
+        bounds.setHigh(i, float(hi[i]))
+    space.setBounds(bounds)
+    ss = og.SimpleSetup(space)
+    q = q_full.copy()
+
+    def valid(state: ob.State) -> bool:
+        for i in range(n):
+            q[idx[i]] = state[i]
+        return cm.is_free(q, allowed)
+
+    ss.setStateValidityChecker(valid)
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(resolution_rad / space.getMaximumExtent())
+    start, goal = si.allocState(), si.allocState()
+    for i in range(n):
+        start[i] = float(a[i])
+        goal[i] = float(b[i])
+    ss.setStartAndGoalStates(start, goal)
+    planner = og.RRTConnect(si)
+    if params.range_rad > 0:
+        planner.setRange(params.range_rad)
+    ss.setPlanner(planner)
+    status = ss.solve(params.timeout_s)
+    if not ss.haveExactSolutionPath():
+        return None, f"RRT-Connect found no path in {params.timeout_s:.1f} s ({status})"
+    path = ss.getSolutionPath()
+    if params.shortcut_steps > 0:
+        simplifier = ss.getPathSimplifier()
+        simplifier.reduceVertices(path, params.shortcut_steps, max(1, params.shortcut_steps // 4))
+        simplifier.partialShortcutPath(path, params.shortcut_steps, max(1, params.shortcut_steps // 4))
+        simplifier.reduceVertices(path, params.shortcut_steps, max(1, params.shortcut_steps // 4))
+    if params.simplify_s > 0:
+        ss.simplifySolution(params.simplify_s)
+        path = ss.getSolutionPath()
+    out = np.array([[path.getState(k)[i] for i in range(n)] for k in range(path.getStateCount())])
+    out[0], out[-1] = a, b
+    return out, ""

@@ -1,0 +1,218 @@
+"""View pose of the paper (Sec. IV-D): present the object held in the left gripper to the camera.
+
+The canonical pose f_o is the head camera's optical frame translated along its z by
+``d = d_min + D = 0.5 m + 0.1 m``, with the gripper's approach vector (tool z, from pregrasp
+to grasp) parallel to the camera z. We take it anti-parallel by default
+(``approach_sign = -1``: the tool z points back at the camera), so the object, which lies
+in front of the palm along +z, faces the camera and the palm is behind it; +1 gives the
+literal reading (palm between camera and object). The roll about the camera axis is free.
+
+Candidates around f_o (offsets in the camera frame, tilts of the approach axis, all rolls)
+are sorted by their distance to f_o (offset [m] + ``tilt_weight_m_per_rad`` x tilt [rad],
+ties broken by the roll change from the current gripper roll; f_o keeps the current roll and
+the rolls are sampled from it); each one is IK'd for the
+left arm and collision-checked, in that order, so the first feasible candidate is the
+feasible pose closest to f_o. ``skip`` / ``exclude`` return other feasible poses (for a
+retry when in-hand refinement failed at the first one).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from skills.errors import InvalidInput
+from skills.kinematics.collision import AllowedContact, CollisionModel
+from skills.kinematics.ik import IkParams, solve_ik
+from skills.kinematics.model import FullConfig
+
+
+@dataclass(frozen=True)
+class ViewPoseParams:
+    """Parameters of :func:`compute_view_pose`.
+
+    Attributes:
+        d_min_m: minimal sensing distance of the camera [m] (Kinect v2: 0.5).
+        offset_m: extra distance D [m] (paper: 0.1).
+        approach_sign: tool z = sign x camera z (-1: object faces the camera; see module doc).
+        lateral_offsets_m: candidate offsets along camera x and y [m].
+        depth_offsets_m: candidate offsets along camera z [m] (never closer than d_min).
+        tilts_deg: candidate tilts of the approach axis from the camera axis [deg].
+        tilt_azimuths: tilt directions per non-zero tilt.
+        roll_step_deg: roll sampling about the approach axis [deg].
+        tilt_weight_m_per_rad: converts tilt into the distance used for ranking [m/rad].
+        max_seconds: compute budget; the search stops (not found) when it is spent [s].
+        ik: IK parameters (few seeds: most candidates differ only slightly).
+    """
+
+    d_min_m: float = 0.5
+    offset_m: float = 0.1
+    approach_sign: int = 1
+    lateral_offsets_m: tuple[float, ...] = (0.0, 0.05, -0.05, 0.10, -0.10)
+    depth_offsets_m: tuple[float, ...] = (0.0, 0.05, -0.05, 0.10)
+    tilts_deg: tuple[float, ...] = (0.0, 15.0, 30.0)
+    tilt_azimuths: int = 6
+    roll_step_deg: float = 30.0
+    tilt_weight_m_per_rad: float = 0.2
+    max_seconds: float = 0.2
+    ik: IkParams = field(default_factory=lambda: IkParams(n_seeds=2, max_iters=20))
+
+    def __post_init__(self) -> None:
+        if self.approach_sign not in (-1, 1):
+            raise InvalidInput(f"approach_sign must be -1 or 1, got {self.approach_sign}")
+        if self.d_min_m <= 0 or self.offset_m < 0 or self.roll_step_deg <= 0 or self.tilt_azimuths < 1:
+            raise InvalidInput("ViewPoseParams: d_min_m > 0, offset_m >= 0, roll_step_deg > 0, tilt_azimuths >= 1")
+        if self.d_min_m + self.offset_m + min(self.depth_offsets_m) < self.d_min_m - 1e-9:
+            raise InvalidInput("ViewPoseParams: depth offsets would bring the object closer than d_min_m")
+
+    @property
+    def distance_m(self) -> float:
+        """d = d_min + D [m]."""
+        return self.d_min_m + self.offset_m
+
+
+@dataclass(frozen=True)
+class ViewPoseResult:
+    """Result of the view pose search.
+
+    Attributes:
+        found: a feasible pose was found.
+        T_world_ee: (4, 4) chosen ``left_ee`` pose (f_o itself when not found).
+        q_left: (7,) left arm configuration [rad] (empty when not found).
+        reason: empty on success.
+        seconds: wall time [s].
+        candidates_tried: candidates IK'd (after exclusions and the held-object pre-check).
+        T_world_fo: (4, 4) the canonical pose f_o (roll from the current gripper).
+        distance_to_fo: ranking distance of the chosen pose to f_o [m-equivalent].
+    """
+
+    found: bool
+    T_world_ee: np.ndarray
+    q_left: np.ndarray
+    reason: str
+    seconds: float
+    candidates_tried: int
+    T_world_fo: np.ndarray
+    distance_to_fo: float = math.inf
+
+
+def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    return np.array(pin.exp3(np.asarray(axis, dtype=float) * angle))
+
+
+def _candidates(p: ViewPoseParams, roll0: float) -> tuple[np.ndarray, np.ndarray]:
+    """Candidate parameters (M, 6) = (dx, dy, dz, tilt, azimuth, roll), sorted by cost (M,)."""
+    rolls = roll0 + np.radians(np.arange(0.0, 360.0, p.roll_step_deg))  # f_o keeps the current roll
+    tilts: list[tuple[float, float]] = []
+    for t in p.tilts_deg:
+        if t == 0.0:
+            tilts.append((0.0, 0.0))
+        else:
+            tilts += [(math.radians(t), 2 * math.pi * k / p.tilt_azimuths) for k in range(p.tilt_azimuths)]
+    lat = np.asarray(p.lateral_offsets_m, dtype=float)
+    dep = np.asarray(p.depth_offsets_m, dtype=float)
+    ta = np.array(tilts)
+    ix, iy, iz, it, ir = (g.ravel() for g in np.meshgrid(np.arange(len(lat)), np.arange(len(lat)),
+                                                          np.arange(len(dep)), np.arange(len(ta)),
+                                                          np.arange(len(rolls)), indexing="ij"))
+    c = np.stack([lat[ix], lat[iy], dep[iz], ta[it, 0], ta[it, 1], rolls[ir]], axis=1)  # (M, 6)
+    droll = np.abs((c[:, 5] - roll0 + math.pi) % (2 * math.pi) - math.pi)  # tie-break: smaller turn
+    cost = np.linalg.norm(c[:, :3], axis=1) + p.tilt_weight_m_per_rad * c[:, 3]
+    order = np.lexsort((droll, np.round(cost, 6)))
+    return c[order], cost[order]
+
+
+def _T_cam_ee(row: np.ndarray, p: ViewPoseParams) -> np.ndarray:
+    dx, dy, dz, tilt, az, roll = row
+    R0 = np.diag([1.0, -1.0, -1.0]) if p.approach_sign < 0 else np.eye(3)  # tool z = sign * cam z
+    R = R0 @ _axis_angle(np.array([0.0, 0.0, 1.0]), roll)
+    if tilt:
+        R = _axis_angle(np.array([math.cos(az), math.sin(az), 0.0]), tilt) @ R
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = [dx, dy, p.distance_m + dz]
+    return T
+
+
+def _excluded(T: np.ndarray, exclude: Sequence[np.ndarray], radius_m: float, angle_rad: float) -> bool:
+    for E in exclude:
+        if np.linalg.norm(T[:3, 3] - E[:3, 3]) < radius_m:
+            c = (np.trace(T[:3, :3].T @ E[:3, :3]) - 1.0) / 2.0
+            if math.acos(min(1.0, max(-1.0, c))) < angle_rad:
+                return True
+    return False
+
+
+def compute_view_pose(cm: CollisionModel, q_current: FullConfig, params: ViewPoseParams | None = None,
+                      skip: int = 0, exclude: Sequence[np.ndarray] = (), exclude_radius_m: float = 0.03,
+                      exclude_angle_deg: float = 20.0, allowed: Sequence[AllowedContact] = (),
+                      rng: np.random.Generator | None = None) -> ViewPoseResult:
+    """Find the feasible left-gripper pose closest to the canonical view pose f_o.
+
+    Args:
+        cm: collision model (with the held object set, if any).
+        q_current: current full configuration: the camera pose, the right arm and the hands
+            come from it; the left arm's joints seed the IK.
+        params: search parameters.
+        skip: return the (skip + 1)-th feasible pose in ranking order (0 = closest).
+        exclude: ``left_ee`` poses (4, 4) already tried; candidates within ``exclude_radius_m``
+            and ``exclude_angle_deg`` of one are skipped.
+        exclude_radius_m / exclude_angle_deg: the exclusion neighbourhood [m] / [deg].
+        allowed: allowed contacts for the collision checks.
+        rng: random generator for IK seeds (default seeded: deterministic).
+
+    Returns:
+        ViewPoseResult (``found=False`` with a reason when no candidate is feasible in budget).
+    """
+    t0 = time.perf_counter()
+    p = params or ViewPoseParams()
+    if skip < 0:
+        raise InvalidInput(f"skip must be >= 0, got {skip}")
+    robot = cm.robot
+    q_full = robot.full_q(q_current)
+    poses = robot.fk_many(q_full, ("camera", "left_ee"))
+    T_world_cam, T_world_ee_now = poses["camera"], poses["left_ee"]
+    # current gripper roll about the approach axis, expressed like a candidate's roll
+    R_cam_ee_now = T_world_cam[:3, :3].T @ T_world_ee_now[:3, :3]
+    R0 = np.diag([1.0, -1.0, -1.0]) if p.approach_sign < 0 else np.eye(3)
+    x_now = (R0.T @ R_cam_ee_now)[:, 0]
+    roll0 = math.atan2(x_now[1], x_now[0])
+    rows, costs = _candidates(p, roll0)
+    T_fo = T_world_cam @ _T_cam_ee(np.array([0, 0, 0, 0, 0, roll0]), p)
+    idx = robot.group_indices("left")
+    q_seed = q_full[idx]
+    rng = rng if rng is not None else np.random.default_rng(0)
+    exclude = [np.asarray(E, dtype=float) for E in exclude]
+    angle = math.radians(exclude_angle_deg)
+    tried, feasible = 0, 0
+    for row, cost in zip(rows, costs, strict=True):
+        if time.perf_counter() - t0 > p.max_seconds:
+            return ViewPoseResult(False, T_fo, np.zeros(0), f"no feasible view pose within {p.max_seconds:.2f} s "
+                                  f"({tried} candidates tried)", time.perf_counter() - t0, tried, T_fo)
+        T = T_world_cam @ _T_cam_ee(row, p)
+        if exclude and _excluded(T, exclude, exclude_radius_m, angle):
+            continue
+        held = cm.held_object
+        if held is not None and cm.params.held_vs_world:  # the object's place needs no IK
+            c = T[:3, :3] @ held[1] + T[:3, 3]
+            if float(cm.world_clearance(c[None], held[0])[0]) < cm.params.world_margin_m:
+                continue
+        tried += 1
+        r = solve_ik(robot, "left", T, q_ref=q_seed, params=p.ik, rng=rng, q_full=q_full)
+        if not r.found:
+            continue
+        q_seed = r.q  # neighbouring candidates converge fast from a neighbouring solution
+        q_try = q_full.copy()
+        q_try[idx] = r.q
+        if not cm.is_free(q_try, allowed):
+            continue
+        if feasible == skip:
+            return ViewPoseResult(True, T, r.q, "", time.perf_counter() - t0, tried, T_fo, float(cost))
+        feasible += 1
+    return ViewPoseResult(False, T_fo, np.zeros(0), f"no feasible view pose among {tried} candidates",
+                          time.perf_counter() - t0, tried, T_fo)

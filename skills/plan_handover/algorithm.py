@@ -1,0 +1,325 @@
+"""Handover pose generation: Algorithm 1 of the paper.
+
+Given supportive grasps Q and the functional grasp f (both at the object's current pose),
+find h* = (q*, f*) = (T_j q_i, T_j f) minimising the joint-limit proximity cost (Eq. 2) of
+both arms' IK solutions, among collision-free, kinematically feasible candidates:
+
+1. c_min = 1, c_stop (default 0.1).
+2. for each q_i in Q (in the given order; grasps whose grasp or pregrasp is infeasible or in
+   collision are filtered out, lazily, when reached):
+   a. sample transforms T_j (translation puts the hands' midpoint in a box in front of the
+      chest, rotation about that midpoint with world axes);
+   b. for each T_j: cheap reach check of both wrists, IK left then right, collision check
+      (arms, hands, table and observed points, the held object on the left gripper); cost c;
+      keep the best;
+   c. early stop when c_min < c_stop.
+
+The held object (its surface points, or its bounding sphere) moves rigidly with the left
+gripper and is checked here against the right arm (except the wrist near the functional palm
+pose) and the static world. The right hand is not checked against it: its pose relative to the
+object is fixed by f. The collision model's own held sphere is not used, because it is checked
+against every right-arm link and the functional hand's wrist lies inside the object's bounding
+sphere. The robot and collision models are not thread-safe: give each worker its own.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from skills.errors import InvalidInput
+from skills.kinematics.collision import AllowedContact, CollisionModel
+from skills.kinematics.ik import IkParams, reachable
+from skills.kinematics.model import RobotModel
+from skills.plan_handover.cost import joint_limit_proximity_cost
+from skills.plan_handover.params import HANDOVER_INFEASIBLE, REJECT_KEYS, HandoverParams, HandoverPlan
+from skills.plan_handover.transforms import sample_local_transforms, sample_transforms
+
+
+@dataclass
+class _Search:
+    """Everything one search shares (mutable: counters and the incumbent)."""
+
+    robot: RobotModel
+    collision: CollisionModel
+    params: HandoverParams
+    rng: np.random.Generator
+    q_base: np.ndarray  # (31,) full configuration supplying the hands and the idle arm
+    ik: IkParams
+    ik_grasp: IkParams
+    T_last_left: np.ndarray
+    T_last_right: np.ndarray
+    lower: np.ndarray  # (14,) left arm then right arm
+    upper: np.ndarray
+    rejected: dict[str, int]
+    points: np.ndarray | None  # (P, 3) held-object points, world, at the current pose
+    pad_m: float  # radius around each point (the bounding sphere's radius; 0 for surface points)
+    points_ee: np.ndarray | None = None  # (P, 3) the same in the current grasp's left_ee frame
+    n_evaluated: int = 0
+
+
+def _xyz(T: np.ndarray) -> tuple[float, float, float]:
+    return float(T[0, 3]), float(T[1, 3]), float(T[2, 3])
+
+
+def _pose(T: Any, name: str) -> np.ndarray:
+    T = np.asarray(T, dtype=float)
+    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise InvalidInput(f"{name} must be a finite 4x4 pose, got shape {T.shape}")
+    R = T[:3, :3]
+    if not np.allclose(R.T @ R, np.eye(3), atol=1e-5) or np.linalg.det(R) < 0:
+        raise InvalidInput(f"{name} has a rotation part that is not a rotation matrix")
+    return T
+
+
+def _make_search(robot: RobotModel, collision: CollisionModel, params: HandoverParams,
+                 rng: np.random.Generator | None, q_base: np.ndarray | None, object_radius_m: float | None,
+                 object_center_world: np.ndarray | None, object_points_world: np.ndarray | None) -> _Search:
+    q_full = robot.full_q(q_base)
+    rng = rng if rng is not None else np.random.default_rng(params.seed)
+    points, pad = None, 0.0
+    if object_points_world is not None:
+        points = np.asarray(object_points_world, dtype=float).reshape(-1, 3)
+        if len(points) == 0 or not np.all(np.isfinite(points)):
+            raise InvalidInput("object_points_world must be a non-empty finite (N, 3) array")
+        if len(points) > params.max_object_points:
+            points = points[rng.choice(len(points), params.max_object_points, replace=False)]
+    elif object_radius_m is not None:
+        if object_center_world is None or not object_radius_m > 0:
+            raise InvalidInput("object_radius_m needs object_center_world and must be > 0")
+        points = np.asarray(object_center_world, dtype=float).reshape(1, 3)
+        if not np.all(np.isfinite(points)):
+            raise InvalidInput("object_center_world must be finite")
+        pad = float(object_radius_m)
+    left, right = robot.group_indices("left"), robot.group_indices("right")
+    return _Search(
+        robot, collision, params, rng, q_full,
+        IkParams(max_iters=params.ik_iters, n_seeds=params.ik_seeds),
+        IkParams(max_iters=params.ik_iters, n_seeds=params.grasp_ik_seeds),
+        robot.T_last_frame(q_full, "left", robot.default_frame("left")),
+        robot.T_last_frame(q_full, "right", robot.default_frame("right")),
+        np.concatenate([robot.lower[left], robot.lower[right]]),
+        np.concatenate([robot.upper[left], robot.upper[right]]),
+        dict.fromkeys(REJECT_KEYS, 0), points, pad)
+
+
+def _held_points_collide(s: _Search, q_full: np.ndarray, T_world_ee: np.ndarray, T_world_palm: np.ndarray) -> bool:
+    """The held object (surface points, or its bounding sphere as one padded point), rigid with
+    ``left_ee``, against the right arm's spheres and the static world's EDT.
+
+    The right hand is not checked: its pose relative to the object is fixed by the functional
+    grasp f (the same for every T_j) and it is the hand that grasps the object. Right arm
+    spheres within ``right_contact_radius_m`` of the palm (the wrist) are skipped for the
+    same reason.
+    """
+    if s.points_ee is None:
+        return False
+    pts = s.points_ee @ T_world_ee[:3, :3].T + T_world_ee[:3, 3]  # (P, 3) world
+    centres, radii = s.collision.sphere_centers(q_full)
+    group = s.collision.spheres.group
+    near_palm = np.linalg.norm(centres - T_world_palm[:3, 3], axis=1) <= s.params.right_contact_radius_m
+    check = (group == "right_arm") & ~near_palm
+    if check.any():
+        d = np.linalg.norm(centres[check][:, None, :] - pts[None], axis=2) - radii[check][:, None] - s.pad_m
+        if float(d.min()) < 0.0:
+            return True
+    field = s.collision.field
+    return field is not None and float(field.distance(pts).min()) - s.pad_m < s.collision.params.world_margin_m
+
+
+def _check_grasp(s: _Search, T_grasp: np.ndarray, T_pregrasp: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Left arm IK + collision at the grasp (gripper may touch the object) and its pregrasp."""
+    q_home_left = s.q_base[s.robot.group_indices("left")]
+    r = s.robot.ik("left", T_grasp, q_ref=q_home_left, params=s.ik_grasp, rng=s.rng, q_full=s.q_base)
+    if not r.found:
+        s.rejected["grasp_infeasible"] += 1
+        return None
+    touch = [AllowedContact("left_hand", _xyz(T_grasp), s.params.left_contact_radius_m)]
+    if not s.collision.is_free(s.robot.with_arm(s.q_base, "left", r.q), touch):
+        s.rejected["grasp_collision"] += 1
+        return None
+    rp = s.robot.ik("left", T_pregrasp, q_ref=r.q, params=s.ik_grasp, rng=s.rng, q_full=s.q_base)
+    if not rp.found:
+        s.rejected["pregrasp_infeasible"] += 1
+        return None
+    if not s.collision.is_free(s.robot.with_arm(s.q_base, "left", rp.q)):
+        s.rejected["pregrasp_collision"] += 1
+        return None
+    return r.q, rp.q
+
+
+@dataclass
+class _Best:
+    cost: float = 1.0
+    T_j: np.ndarray | None = None
+    q_left: np.ndarray | None = None
+    q_right: np.ndarray | None = None
+    index: int = -1
+    T_q: np.ndarray | None = None
+    T_f: np.ndarray | None = None
+
+
+def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray, transforms: np.ndarray,
+                       best: _Best, q_ref: tuple[np.ndarray, np.ndarray]) -> None:
+    """Inner loop of Algorithm 1 for one supportive grasp: evaluate every T_j, update ``best``."""
+    if s.points is not None:  # the held object, rigid with this grasp's left_ee
+        T_ee_world = np.linalg.inv(T_q)
+        s.points_ee = s.points @ T_ee_world[:3, :3].T + T_ee_world[:3, 3]
+    ref_left, ref_right = q_ref
+    for T_j in transforms:
+        q_w, f_w = T_j @ T_q, T_j @ T_f
+        if not reachable(s.robot, "left", q_w, s.T_last_left, s.ik.reach_margin_m)[0]:
+            s.rejected["reach_left"] += 1
+            continue
+        if not reachable(s.robot, "right", f_w, s.T_last_right, s.ik.reach_margin_m)[0]:
+            s.rejected["reach_right"] += 1
+            continue
+        rl = s.robot.ik("left", q_w, q_ref=ref_left, params=s.ik, rng=s.rng, q_full=s.q_base)
+        if not rl.found:
+            s.rejected["ik_left"] += 1
+            continue
+        rr = s.robot.ik("right", f_w, q_ref=ref_right, params=s.ik, rng=s.rng, q_full=s.q_base)
+        if not rr.found:
+            s.rejected["ik_right"] += 1
+            continue
+        q_full = s.robot.with_arm(s.robot.with_arm(s.q_base, "left", rl.q), "right", rr.q)
+        touch = [AllowedContact("right_hand", _xyz(f_w), s.params.right_contact_radius_m)]
+        if not s.collision.is_free(q_full, touch) or _held_points_collide(s, q_full, q_w, f_w):
+            s.rejected["collision"] += 1
+            continue
+        s.n_evaluated += 1
+        c = joint_limit_proximity_cost(np.concatenate([rl.q, rr.q]), s.lower, s.upper, s.params.eps_rad)
+        if c < best.cost or best.T_j is None:
+            best.cost, best.T_j, best.q_left, best.q_right = c, T_j.copy(), rl.q, rr.q
+            best.index, best.T_q, best.T_f = index, q_w, f_w
+            ref_left, ref_right = rl.q, rr.q  # warm start the next IK queries
+
+
+def _plan(s: _Search, t0: float, best: _Best, T_world_object: np.ndarray | None,
+          grasp_joints: dict[int, tuple[np.ndarray, np.ndarray]], why_none: str) -> HandoverPlan:
+    seconds = time.perf_counter() - t0
+    rejected = {k: v for k, v in s.rejected.items() if v}
+    if best.T_j is None:
+        reason = f"{HANDOVER_INFEASIBLE}: {why_none}; rejected {rejected or 'nothing'}"
+        return HandoverPlan(False, None, None, None, None, 1.0, -1, None, None, None, None, reason, rejected,
+                            s.n_evaluated, seconds)
+    T_obj = best.T_j @ T_world_object if T_world_object is not None else None
+    q_grasp, q_pre = grasp_joints.get(best.index, (None, None))
+    return HandoverPlan(True, best.T_q, best.T_f, best.q_left, best.q_right, best.cost, best.index, best.T_j, T_obj,
+                        q_grasp, q_pre, "", rejected, s.n_evaluated, seconds)
+
+
+def _grasp_poses(grasps: Sequence[Any]) -> list[tuple[np.ndarray, np.ndarray]]:
+    out = []
+    for k, g in enumerate(grasps):
+        if not hasattr(g, "T_world_grasp") or not hasattr(g, "T_world_pregrasp"):
+            raise InvalidInput(f"grasp {k} has no T_world_grasp/T_world_pregrasp (expected a SupportiveGrasp)")
+        out.append((_pose(g.T_world_grasp, f"grasps[{k}].T_world_grasp"),
+                    _pose(g.T_world_pregrasp, f"grasps[{k}].T_world_pregrasp")))
+    return out
+
+
+def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: RobotModel,
+                  collision: CollisionModel, params: HandoverParams | None = None,
+                  rng: np.random.Generator | None = None, T_world_object: np.ndarray | None = None,
+                  object_radius_m: float | None = None, object_center_world: np.ndarray | None = None,
+                  q_base: np.ndarray | None = None, object_points_world: np.ndarray | None = None) -> HandoverPlan:
+    """Algorithm 1: the best handover h* = (q*, f*) over supportive grasps and sampled T_j.
+
+    Args:
+        grasps: supportive grasps Q (``SupportiveGrasp``: ``T_world_grasp`` and
+            ``T_world_pregrasp`` of ``left_ee``), world frame, at the object's current pose;
+            tried in order (best quality first).
+        T_world_functional: (4, 4) functional grasp f: ``right_palm_center`` pose in the world
+            at the object's current pose.
+        robot: robot model (IK, FK). collision: collision model (table and observed points).
+        params: search settings. rng: random generator (default seeded from params.seed).
+        T_world_object: (4, 4) current object pose; gives ``T_world_object_handover``.
+        object_radius_m, object_center_world: bounding sphere of the object (radius [m],
+            centre (3,) world, at the current pose) held by the left gripper during the
+            handover check; None checks without a held object.
+        q_base: full configuration (31,) supplying the hand joints (default home).
+        object_points_world: (N, 3) object surface points (e.g. the deformed mesh's vertices)
+            at the current pose, world [m]; when given they replace the bounding sphere: they
+            move rigidly with the left gripper and are checked against the right arm's and
+            hand's spheres (the right hand may touch near f) and the static world's EDT.
+
+    Returns:
+        HandoverPlan; ``found=False`` with reason ``handover_infeasible: ...`` and rejection
+        counts when no candidate is feasible.
+
+    Raises:
+        InvalidInput: malformed poses or grasps.
+    """
+    t0 = time.perf_counter()
+    params = params or HandoverParams()
+    T_f = _pose(T_world_functional, "T_world_functional")
+    T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
+    poses = _grasp_poses(grasps)
+    s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
+                     object_points_world)
+    best = _Best()
+    grasp_joints: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    box_lo, box_hi = np.asarray(params.box_min_world, float), np.asarray(params.box_max_world, float)
+    q_right_ref = s.q_base[robot.group_indices("right")]
+    for i, (T_q, T_pre) in enumerate(poses[: params.max_grasps]):
+        joints = _check_grasp(s, T_q, T_pre)
+        if joints is None:
+            continue
+        grasp_joints[i] = joints
+        m = 0.5 * (T_q[:3, 3] + T_f[:3, 3])
+        transforms = sample_transforms(s.rng, params.n_transforms, m, box_lo, box_hi, params.max_angle_rad)
+        ref = (best.q_left, best.q_right) if best.q_left is not None and best.q_right is not None \
+            else (joints[0], q_right_ref)
+        _search_transforms(s, i, T_q, T_f, transforms, best, ref)
+        if best.cost < params.c_stop and best.T_j is not None:
+            break  # early stop (Algorithm 1, step 3)
+    why = "no supportive grasp is feasible" if not grasp_joints else "no sampled handover is feasible"
+    return _plan(s, t0, best, T_obj, grasp_joints, why)
+
+
+def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray, robot: RobotModel,
+                      collision: CollisionModel, params: HandoverParams | None = None,
+                      rng: np.random.Generator | None = None, T_world_object: np.ndarray | None = None,
+                      object_radius_m: float | None = None, object_center_world: np.ndarray | None = None,
+                      q_base: np.ndarray | None = None, q_ref_left: np.ndarray | None = None,
+                      q_ref_right: np.ndarray | None = None,
+                      object_points_world: np.ndarray | None = None) -> HandoverPlan:
+    """Algorithm 1 with the supportive grasp fixed (the object is already in the left hand).
+
+    Searches only T_j: identity first, then ``n_local`` transforms near it, then
+    ``n_transforms`` sampled in the chest box, with the same cost and early stop.
+    ``grasp_index`` is 0 and ``q_grasp_left``/``q_pregrasp_left`` are None.
+
+    Args:
+        T_world_grasp: (4, 4) ``left_ee`` pose with the object in hand (e.g. q* or the
+            current one), world.
+        T_world_functional: (4, 4) functional grasp consistent with it (e.g. f' = f* T_view).
+        robot, collision, params, rng, T_world_object, object_radius_m, object_center_world,
+        q_base, object_points_world: as in :func:`plan_handover` (object pose, sphere and
+            points at ``T_world_grasp``).
+        q_ref_left, q_ref_right: (7,) IK references (e.g. the current arm joints) [rad].
+    """
+    t0 = time.perf_counter()
+    params = params or HandoverParams()
+    T_q = _pose(T_world_grasp, "T_world_grasp")
+    T_f = _pose(T_world_functional, "T_world_functional")
+    T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
+    s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
+                     object_points_world)
+    best = _Best()
+    m = 0.5 * (T_q[:3, 3] + T_f[:3, 3])
+    local = sample_local_transforms(s.rng, params.n_local, m, params.local_translation_m, params.local_angle_rad)
+    wide = sample_transforms(s.rng, params.n_transforms, m, np.asarray(params.box_min_world, float),
+                             np.asarray(params.box_max_world, float), params.max_angle_rad)
+    ref_l = q_ref_left if q_ref_left is not None else s.q_base[robot.group_indices("left")]
+    ref_r = q_ref_right if q_ref_right is not None else s.q_base[robot.group_indices("right")]
+    for batch in (local, wide):
+        _search_transforms(s, 0, T_q, T_f, batch, best, (np.asarray(ref_l, float), np.asarray(ref_r, float)))
+        if best.cost < params.c_stop and best.T_j is not None:
+            break
+    return _plan(s, t0, best, T_obj, {}, "no sampled handover around the held grasp is feasible")

@@ -1,0 +1,120 @@
+"""Parameters and result of the handover pose generation (Algorithm 1).
+
+Lengths in metres, angles in radians. Poses are 4x4 ``T_world_<frame>`` in the world frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from skills.errors import InvalidInput
+
+HANDOVER_INFEASIBLE = "handover_infeasible"
+# why grasps (first four) and handover candidates (the rest) were rejected
+REJECT_KEYS = ("grasp_infeasible", "grasp_collision", "pregrasp_infeasible", "pregrasp_collision", "reach_left",
+               "reach_right", "ik_left", "ik_right", "collision")
+
+
+@dataclass(frozen=True)
+class HandoverParams:
+    """Settings of :func:`skills.plan_handover.algorithm.plan_handover`.
+
+    Attributes:
+        eps_rad: Eq. 2 epsilon: joint-limit proximity beyond which a joint costs nothing [rad].
+        c_stop: early stop once the best cost is below this (Algorithm 1, line 1).
+        n_transforms: rigid transforms T_j sampled per supportive grasp.
+        box_min_world, box_max_world: box (world frame) in front of the chest where the
+            midpoint of the two hands lands after T_j's translation [m].
+        max_angle_rad: largest rotation angle of T_j (axis uniform on the sphere, angle
+            uniform in [0, max]) [rad].
+        max_grasps: supportive grasps tried at most (in the given order).
+        ik_seeds, ik_iters: IK effort per handover query (seeds incl. the reference, DLS
+            iterations).
+        grasp_ik_seeds: IK seeds for the supportive grasp and pregrasp filter.
+        right_contact_radius_m: right-hand spheres within this distance of the functional palm
+            pose may touch observed points (the object), and right-arm spheres this close to it
+            (the wrist) are not checked against the held object [m].
+        left_contact_radius_m: left-hand spheres within this distance of the grasp centre may
+            touch the object on the table (the gripper closes on it) [m].
+        max_object_points: object surface points kept for the held-object check.
+        n_local: replan only: transforms sampled close to identity before the global ones.
+        local_translation_m, local_angle_rad: replan only: size of the local samples.
+        seed: seed of the transform sampler and the IK seeds.
+    """
+
+    eps_rad: float = 1.0
+    c_stop: float = 0.1
+    n_transforms: int = 24
+    box_min_world: tuple[float, float, float] = (0.30, -0.15, 0.90)
+    box_max_world: tuple[float, float, float] = (0.55, 0.15, 1.25)
+    max_angle_rad: float = math.pi
+    max_grasps: int = 40
+    ik_seeds: int = 1
+    ik_iters: int = 30
+    grasp_ik_seeds: int = 6
+    right_contact_radius_m: float = 0.12
+    left_contact_radius_m: float = 0.12
+    max_object_points: int = 200
+    n_local: int = 16
+    local_translation_m: float = 0.05
+    local_angle_rad: float = math.radians(30.0)
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not (self.eps_rad > 0 and math.isfinite(self.eps_rad)):
+            raise InvalidInput(f"HandoverParams.eps_rad must be > 0, got {self.eps_rad}")
+        if not 0.0 <= self.c_stop <= 1.0:
+            raise InvalidInput(f"HandoverParams.c_stop must lie in [0, 1], got {self.c_stop}")
+        for name in ("n_transforms", "max_grasps", "ik_seeds", "ik_iters", "grasp_ik_seeds", "max_object_points"):
+            if int(getattr(self, name)) < 1:
+                raise InvalidInput(f"HandoverParams.{name} must be >= 1, got {getattr(self, name)}")
+        if self.n_local < 0:
+            raise InvalidInput(f"HandoverParams.n_local must be >= 0, got {self.n_local}")
+        lo, hi = np.asarray(self.box_min_world, float), np.asarray(self.box_max_world, float)
+        if lo.shape != (3,) or hi.shape != (3,) or not np.all(lo <= hi):
+            raise InvalidInput(f"HandoverParams box must be two (3,) corners with min <= max, got {lo}, {hi}")
+        if not 0.0 <= self.max_angle_rad <= math.pi or not 0.0 <= self.local_angle_rad <= math.pi:
+            raise InvalidInput("HandoverParams angles must lie in [0, pi]")
+
+
+@dataclass(frozen=True)
+class HandoverPlan:
+    """Result of Algorithm 1; ``found`` False comes with ``reason`` = ``handover_infeasible: ...``.
+
+    Attributes:
+        found: a feasible, collision-free handover configuration exists among the samples.
+        q_star: (4, 4) ``left_ee`` pose at the handover, world (None when not found).
+        f_star: (4, 4) ``right_palm_center`` pose at the handover, world.
+        q_left: (7,) left arm joints at the handover [rad]. q_right: (7,) right arm joints.
+        cost: Eq. 2 cost of (q_left, q_right) (1.0 when not found).
+        grasp_index: index into the input grasps of the supportive grasp used (-1: none).
+        T_j: (4, 4) the world-frame rigid transform applied to the grasp, the functional grasp
+            and the object: ``q_star = T_j q``, ``f_star = T_j f``.
+        T_world_object_handover: (4, 4) object pose at the handover (``T_j T_world_object``)
+            when the object pose was given.
+        q_grasp_left: (7,) left arm joints at the chosen supportive grasp (on the table).
+        q_pregrasp_left: (7,) left arm joints at its pregrasp.
+        reason: empty on success.
+        rejected: counts of rejected grasps/candidates by why (keys in ``REJECT_KEYS``).
+        n_evaluated: handover candidates that reached the cost.
+        seconds: wall-clock compute [s].
+    """
+
+    found: bool
+    q_star: np.ndarray | None
+    f_star: np.ndarray | None
+    q_left: np.ndarray | None
+    q_right: np.ndarray | None
+    cost: float
+    grasp_index: int
+    T_j: np.ndarray | None
+    T_world_object_handover: np.ndarray | None
+    q_grasp_left: np.ndarray | None
+    q_pregrasp_left: np.ndarray | None
+    reason: str
+    rejected: dict[str, int] = field(default_factory=dict)
+    n_evaluated: int = 0
+    seconds: float = 0.0

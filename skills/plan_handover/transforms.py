@@ -1,0 +1,63 @@
+"""Rigid transforms T_j of Algorithm 1 and how they act on the pair of hand poses.
+
+A sample is a world-frame translation ``t`` and a rotation ``R`` (axis-angle with world
+axes). Applied to the pair (q, f) with midpoint ``m = (q^t + f^t) / 2``: translate both by
+``t``, then rotate both about the translated midpoint ``m + t``. As one 4x4 transform of the
+world this is ``T_j = Trans(m + t) Rot(R) Trans(-m)``, so ``q' = T_j q`` and ``f' = T_j f`` and
+the hands keep their relative pose (``inv(q') f' = inv(q) f``); the object moves by ``T_j`` too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def axis_angle_matrix(axis: np.ndarray, angle_rad: float) -> np.ndarray:
+    """Rotation matrix (3, 3) of ``angle_rad`` about the unit ``axis`` (3,) (Rodrigues)."""
+    k = axis / np.linalg.norm(axis)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle_rad) * K + (1.0 - np.cos(angle_rad)) * (K @ K)
+
+
+def transform_about_midpoint(m_world: np.ndarray, t_world: np.ndarray, R_world: np.ndarray) -> np.ndarray:
+    """``T_j`` (4, 4): translate by ``t_world`` (3,) then rotate by ``R_world`` (3, 3) about
+    the translated midpoint ``m_world + t_world``."""
+    T = np.eye(4)
+    T[:3, :3] = R_world
+    T[:3, 3] = m_world + t_world - R_world @ m_world
+    return T
+
+
+def sample_transforms(rng: np.random.Generator, n: int, m_world: np.ndarray, box_min: np.ndarray,
+                      box_max: np.ndarray, max_angle_rad: float) -> np.ndarray:
+    """``n`` transforms (n, 4, 4) whose translation brings the midpoint into the box.
+
+    Args:
+        rng: random generator.
+        n: number of samples.
+        m_world: (3,) midpoint of the two hand positions before the transform [m].
+        box_min, box_max: (3,) corners of the target box of the midpoint, world [m].
+        max_angle_rad: rotation angles uniform in [0, max_angle_rad], axes uniform on S^2.
+    """
+    out = np.empty((n, 4, 4))
+    targets = rng.uniform(box_min, box_max, size=(n, 3))
+    axes = rng.normal(size=(n, 3))
+    angles = rng.uniform(0.0, max_angle_rad, size=n)
+    for k in range(n):
+        R = axis_angle_matrix(axes[k], float(angles[k]))
+        out[k] = transform_about_midpoint(m_world, targets[k] - m_world, R)
+    return out
+
+
+def sample_local_transforms(rng: np.random.Generator, n: int, m_world: np.ndarray, max_translation_m: float,
+                            max_angle_rad: float) -> np.ndarray:
+    """Identity, then ``n`` transforms near it (n + 1, 4, 4): translations uniform in a cube of
+    half side ``max_translation_m``, rotations up to ``max_angle_rad`` about the midpoint."""
+    out = np.empty((n + 1, 4, 4))
+    out[0] = np.eye(4)
+    t = rng.uniform(-max_translation_m, max_translation_m, size=(n, 3))
+    axes = rng.normal(size=(n, 3))
+    angles = rng.uniform(0.0, max_angle_rad, size=n)
+    for k in range(n):
+        out[k + 1] = transform_about_midpoint(m_world, t[k], axis_angle_matrix(axes[k], float(angles[k])))
+    return out

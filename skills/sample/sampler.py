@@ -1,0 +1,233 @@
+"""Supportive grasp sampling (paper Sec. "Grasp Sampling of the Supportive Arm").
+
+Render the deformed mesh from virtual cameras above the object, sample antipodal pairs on
+the depth image, verify them on the mesh (contacts, friction cones, gripper width), rank
+them by robust Ferrari-Canny epsilon, select greedily with a minimal horizontal separation
+and double them by a 180 deg turn about the approach axis.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from skills.errors import InvalidInput
+from skills.sample.antipodal import sample_image_pairs
+from skills.sample.contacts import ContactPairs, close_on_mesh, in_friction_cones
+from skills.sample.params import NO_SUPPORTIVE_GRASP, SampleParams, SampleResult, SupportiveGrasp
+from skills.sample.quality import epsilon_of, wrench_generators
+from skills.sample.raycast import MeshRaycaster
+from skills.sample.render import render_depth, virtual_cameras
+
+CLOSE_MARGIN_M = 0.01  # fingers start this far outside the widest opening [m]
+MAX_SCORED_BATCHES = 4  # n_ranked-sized batches scored at most while min_count is not reached
+
+
+def _mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        vertices = np.asarray(mesh.vertices, dtype=float)
+        faces = np.asarray(mesh.faces, dtype=int)
+    except (AttributeError, TypeError, ValueError) as e:
+        raise InvalidInput(f"expected a triangle mesh with vertices and faces, got {type(mesh).__name__}") from e
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or len(vertices) == 0 or faces.ndim != 2 \
+            or faces.shape[1] != 3 or len(faces) == 0:
+        raise InvalidInput(f"mesh must have (V, 3) vertices and (F, 3) faces, got {vertices.shape} and {faces.shape}")
+    if not np.all(np.isfinite(vertices)):
+        raise InvalidInput("mesh has non-finite vertices")
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        raise InvalidInput("mesh faces index vertices that do not exist")
+    return vertices, faces
+
+
+def _centre_and_radius(mesh: Any, vertices: np.ndarray) -> tuple[np.ndarray, float]:
+    """Torque origin (centre of mass if the mesh is a closed volume, else the surface centroid)
+    and the torque scale rho (largest vertex distance from it) [m]."""
+    com = None
+    if bool(getattr(mesh, "is_volume", False)):
+        com = np.asarray(mesh.center_mass, dtype=float)
+    if com is None or not np.all(np.isfinite(com)):
+        centroid = getattr(mesh, "centroid", None)
+        com = np.asarray(centroid, float) if centroid is not None else vertices.mean(axis=0)
+    rho = float(np.linalg.norm(vertices - com, axis=1).max())
+    return com, max(rho, 1e-3)
+
+
+def _candidates(vertices: np.ndarray, faces: np.ndarray, caster: MeshRaycaster, params: SampleParams,
+                rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, int]]:
+    """Image pairs of every camera lifted to 3D: centres (N, 3), axes (N, 3), approaches (N, 3)."""
+    cams = virtual_cameras(vertices, params.n_cameras, params.camera_distance_m, params.tilt_deg,
+                           params.image_size_px)
+    centres, axes, approaches = [], [], []
+    details = {"edge_pixels": 0, "image_pairs": 0}
+    for cam in cams:
+        render = render_depth(vertices, faces, cam)
+        per_camera = max(1, params.max_pairs // len(cams))  # max_pairs is the total over cameras
+        pairs = sample_image_pairs(render, params.mu, params.width_min_m, params.width_max_m,
+                                   params.min_grasp_depth_m, params.max_grasp_depth_m, per_camera, rng)
+        details["edge_pixels"] += pairs.n_edges
+        details["image_pairs"] += pairs.n_valid
+        if len(pairs.depth_m) == 0:
+            continue
+        mid = 0.5 * (pairs.uv_a + pairs.uv_b)
+        c_cam = cam.backproject(mid, pairs.depth_m)
+        d = pairs.uv_b - pairs.uv_a
+        a_cam = np.stack([d[:, 0] / cam.fx, d[:, 1] / cam.fy, np.zeros(len(d))], axis=1)
+        a_cam /= np.linalg.norm(a_cam, axis=1, keepdims=True)
+        R, t = cam.T_world_camera[:3, :3], cam.T_world_camera[:3, 3]
+        centres.append(c_cam @ R.T + t)
+        axes.append(a_cam @ R.T)
+        approaches.append(np.repeat(R[:, 2][None], len(d), axis=0))
+    if not centres:
+        empty = np.zeros((0, 3))
+        return empty, empty, empty, details
+    return np.vstack(centres), np.vstack(axes), np.vstack(approaches), details
+
+
+def _take(pairs: ContactPairs, index: np.ndarray) -> ContactPairs:
+    """The contact pairs at ``index``."""
+    return ContactPairs(*(np.asarray(getattr(pairs, f))[index] for f in ContactPairs.__dataclass_fields__))
+
+
+def _rotate_about(axes: np.ndarray, about: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rodrigues rotation of unit vectors ``axes`` (N, 3) about unit ``about`` (N, 3) by ``angles`` (N,)."""
+    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    k = about
+    return axes * c + np.cross(k, axes) * s + k * np.einsum("ij,ij->i", k, axes)[:, None] * (1 - c)
+
+
+def _robust_quality(caster: MeshRaycaster, nominal: ContactPairs, centres: np.ndarray, axes: np.ndarray,
+                    approaches: np.ndarray, com: np.ndarray, rho: float, params: SampleParams,
+                    rng: np.random.Generator) -> np.ndarray:
+    """Robust epsilon (N,): mean Ferrari-Canny epsilon over the nominal grasp and
+    ``n_perturb`` copies with the centre and the closing axis perturbed."""
+    n = len(centres)
+    half = 0.5 * params.width_max_m + CLOSE_MARGIN_M
+    sets = [nominal]
+    for _ in range(params.n_perturb):
+        dc = rng.normal(0.0, params.perturb_pos_m, (n, 3))
+        ang = rng.normal(0.0, math.radians(params.perturb_angle_deg), n)
+        sets.append(close_on_mesh(caster, centres + dc, _rotate_about(axes, approaches, ang), half))
+    eps = np.zeros((len(sets), n))
+    for k, cp in enumerate(sets):
+        good = np.nonzero(cp.ok)[0]
+        if len(good) == 0:
+            continue
+        pts = np.stack([cp.p_a[good], cp.p_b[good]], axis=1)  # (G, 2, 3)
+        n_in = -np.stack([cp.n_a[good], cp.n_b[good]], axis=1)
+        W = wrench_generators(pts, n_in, com, rho, params.mu, params.torsion_radius_m, params.cone_edges)
+        eps[k, good] = [epsilon_of(w) for w in W]
+    return eps.mean(axis=0)
+
+
+def _select(centres: np.ndarray, quality: np.ndarray, params: SampleParams) -> list[int]:
+    """Greedy best-first selection with a horizontal (world xy) separation; takes grasps while
+    their quality passes the threshold, but at least ``min_count`` (when that many exist)."""
+    chosen: list[int] = []
+    for i in np.argsort(-quality, kind="stable"):
+        if len(chosen) >= params.max_count:
+            break
+        if len(chosen) >= params.min_count and quality[i] < params.quality_threshold:
+            break
+        if quality[i] <= 0.0:
+            break  # sorted: the rest are not force closure either
+        if chosen:
+            d = np.linalg.norm(centres[chosen, :2] - centres[i, :2], axis=1)
+            if d.min() < params.separation_m:
+                continue
+        chosen.append(int(i))
+    return chosen
+
+
+def grasp_pose(centre: np.ndarray, closing_axis: np.ndarray, approach: np.ndarray) -> np.ndarray:
+    """``T_world_grasp`` (4, 4) of ``left_ee``: z = approach, x = closing axis (made orthogonal), origin
+    at the centre."""
+    z = approach / np.linalg.norm(approach)
+    x = closing_axis - np.dot(closing_axis, z) * z
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, np.cross(z, x), z, centre
+    return T
+
+
+def _make_grasp(T_world_grasp: np.ndarray, params: SampleParams, width: float, quality: float,
+                contacts: np.ndarray, normals: np.ndarray, flipped: bool) -> SupportiveGrasp:
+    T_grasp_pregrasp = np.eye(4)
+    T_grasp_pregrasp[2, 3] = -params.pregrasp_offset_m
+    return SupportiveGrasp(T_world_grasp, T_world_grasp @ T_grasp_pregrasp, width, quality, contacts, normals,
+                           flipped)
+
+
+def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
+                             rng: np.random.Generator | None = None) -> SampleResult:
+    """Sample supportive grasps for the left gripper on a mesh lying in the world.
+
+    Args:
+        mesh: the deformed (registered) object mesh in the world frame (``trimesh.Trimesh`` or
+            anything with ``vertices`` (V, 3) [m] and ``faces`` (F, 3)); any triangle soup.
+        params: sampler settings (gripper width range, friction, counts...).
+        rng: random generator; default ``numpy.random.default_rng(params.seed)``.
+
+    Returns:
+        SampleResult with the grasps best first, each followed by its 180 deg copy; found=False
+        and reason ``no_supportive_grasp: ...`` when no antipodal grasp exists.
+
+    Raises:
+        InvalidInput: the mesh is not a usable triangle mesh.
+    """
+    t0 = time.perf_counter()
+    params = params or SampleParams()
+    rng = rng if rng is not None else np.random.default_rng(params.seed)
+    vertices, faces = _mesh_arrays(mesh)
+    caster = MeshRaycaster(vertices, faces)
+    centres, axes, approaches, details = _candidates(vertices, faces, caster, params, rng)
+
+    def fail(why: str, n_cand: int = 0) -> SampleResult:
+        return SampleResult(False, (), f"{NO_SUPPORTIVE_GRASP}: {why}", time.perf_counter() - t0, n_cand, details)
+
+    if len(centres) == 0:
+        return fail("no antipodal edge pairs in the rendered depth image")
+    half = 0.5 * params.width_max_m + CLOSE_MARGIN_M
+    contacts = close_on_mesh(caster, centres, axes, half)
+    ok, margin = in_friction_cones(contacts, axes, params.mu)
+    ok &= (contacts.width_m >= params.width_min_m) & (contacts.width_m <= params.width_max_m)
+    if params.support_z_m is not None:  # finger tips stay above the table
+        tips_z = contacts.centre[:, 2] + params.finger_reach_m * approaches[:, 2]
+        ok &= tips_z >= params.support_z_m + params.support_clearance_m
+    idx = np.nonzero(ok)[0]
+    details["mesh_antipodal"] = len(idx)
+    if len(idx) == 0:
+        return fail("no image pair is antipodal on the mesh within the gripper width")
+    # rank by force-closure margin, score the best n_ranked by robust epsilon; score further
+    # batches only while fewer than min_count separated grasps are found
+    order = idx[np.argsort(-margin[idx], kind="stable")]
+    com, rho = _centre_and_radius(mesh, vertices)
+    scored = np.zeros(0, dtype=int)
+    quality = np.zeros(0)
+    chosen: list[int] = []
+    for start in range(0, len(order), params.n_ranked):
+        batch = order[start:start + params.n_ranked]
+        sub = _take(contacts, batch)
+        q_b = _robust_quality(caster, sub, sub.centre, axes[batch], approaches[batch], com, rho, params, rng)
+        scored, quality = np.concatenate([scored, batch]), np.concatenate([quality, q_b])
+        chosen = _select(contacts.centre[scored], quality, params)
+        if len(chosen) >= params.min_count or start >= MAX_SCORED_BATCHES * params.n_ranked:
+            break
+    details["scored"] = len(scored)
+    details["force_closure"] = int((quality > 0.0).sum())
+    if not chosen:
+        return fail("no candidate is force closure on the mesh", len(idx))
+    sub = _take(contacts, scored)
+    c_idx, a_idx, z_idx = sub.centre, axes[scored], approaches[scored]
+    grasps: list[SupportiveGrasp] = []
+    flip = np.diag([-1.0, -1.0, 1.0, 1.0])  # 180 deg about the approach (z) axis
+    for i in chosen:
+        T = grasp_pose(c_idx[i], a_idx[i], z_idx[i])
+        pts = np.stack([sub.p_a[i], sub.p_b[i]])
+        nrm = np.stack([sub.n_a[i], sub.n_b[i]])
+        w, q = float(sub.width_m[i]), float(quality[i])
+        grasps.append(_make_grasp(T, params, w, q, pts, nrm, False))
+        grasps.append(_make_grasp(T @ flip, params, w, q, pts[::-1].copy(), nrm[::-1].copy(), True))
+    return SampleResult(True, tuple(grasps), "", time.perf_counter() - t0, len(idx), details)

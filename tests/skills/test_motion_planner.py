@@ -1,0 +1,130 @@
+"""OMPL planning against the collision model; paths verified at 1 cm of Cartesian motion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from skills.kinematics.collision import CollisionModel, CollisionParams
+from skills.kinematics.distance_field import GridSpec
+from skills.kinematics.model import RobotModel
+from skills.kinematics.robot_config import load_robot_config
+from skills.motion.cartesian import linear_approach
+from skills.motion.planner import PlannerParams, plan_motion
+from skills.motion.resolution import joint_resolution
+
+CFG = load_robot_config()
+MODEL = RobotModel.from_config(CFG)
+GRID = GridSpec((0.2, -0.5, 0.7), (0.9, 0.7, 1.3), 0.01)
+
+
+def _down(p: list[float]) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T[:3, 3] = p
+    return T
+
+
+def _left_at(p: list[float]) -> np.ndarray:
+    r = MODEL.ik("left", _down(p))
+    assert r.found, r.reason
+    return MODEL.with_arm(MODEL.home, "left", r.q)
+
+
+@pytest.fixture(scope="module")
+def post_world() -> CollisionModel:
+    """The table plus a post of observed points between two gripper poses above it."""
+    cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
+    post = np.mgrid[0.50:0.60:0.01, 0.15:0.20:0.01, 0.75:1.05:0.01].reshape(3, -1).T
+    cm.set_static_points(post)
+    return cm
+
+
+def _dense_check(cm: CollisionModel, q_base: np.ndarray, idx: np.ndarray, path: np.ndarray,
+                 step_rad: float) -> tuple[int, float]:
+    """Collisions and the largest sphere displacement [m] between consecutive dense samples."""
+    qs = []
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / step_rad)))
+        qs += [a + (b - a) * k / n for k in range(n)]
+    qs.append(path[-1])
+    bad, worst, prev = 0, 0.0, None
+    for q in qs:
+        qf = q_base.copy()
+        qf[idx] = q
+        bad += not cm.is_free(qf)
+        c, _ = cm.sphere_centers(qf)
+        if prev is not None:
+            worst = max(worst, float(np.linalg.norm(c - prev, axis=1).max()))
+        prev = c
+    return bad, worst
+
+
+@pytest.mark.slow
+def test_path_around_an_obstacle_is_free_at_1cm(post_world: CollisionModel) -> None:
+    qa, qb = _left_at([0.55, 0.40, 0.95]), _left_at([0.55, -0.05, 0.95])
+    assert post_world.is_free(qa) and post_world.is_free(qb)
+    res = plan_motion(post_world, qa, qb, ("left_arm",), params=PlannerParams(timeout_s=5.0),
+                      rng=np.random.default_rng(0))
+    assert res.found, res.reason
+    assert res.method == "rrt_connect"  # the straight segment crosses the post
+    idx = MODEL.group_indices("left")
+    np.testing.assert_allclose(res.path[0], qa[idx])
+    np.testing.assert_allclose(res.path[-1], qb[idx])
+    bad, worst = _dense_check(post_world, qa, idx, res.path, res.resolution_rad)
+    assert bad == 0
+    assert worst <= 0.01  # every robot point moves <= 1 cm between checks
+
+
+def test_straight_segment_is_used_when_free() -> None:
+    cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
+    qa, qb = _left_at([0.55, 0.30, 0.95]), _left_at([0.55, 0.20, 1.00])
+    res = plan_motion(cm, qa, qb, ("left",))
+    assert res.found and res.method == "straight" and res.path.shape == (2, 7)
+    assert res.resolution_rad == pytest.approx(joint_resolution(cm, ["left"], 0.01))
+
+
+def test_goal_in_collision_is_a_reason_not_an_exception(post_world: CollisionModel) -> None:
+    qa = _left_at([0.55, 0.40, 0.95])
+    res = plan_motion(post_world, qa, _left_at([0.55, 0.2, 0.70]), ("left_arm",))
+    assert not res.found and res.reason.startswith("goal in collision")
+
+
+def test_two_arm_plan_over_14_joints() -> None:
+    cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
+    qa = _left_at([0.55, 0.30, 0.95])
+    rr = MODEL.ik("right", _down([0.55, -0.30, 0.95]))
+    assert rr.found
+    qg = MODEL.with_arm(qa, "right", rr.q)
+    res = plan_motion(cm, MODEL.home, qg, ("left_arm", "right_arm"),
+                      params=PlannerParams(timeout_s=3.0))
+    assert res.found, res.reason
+    assert res.path.shape[1] == 14 and len(res.joint_names) == 14
+
+
+def test_linear_approach_follows_a_straight_line() -> None:
+    cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
+    q0 = _left_at([0.55, 0.25, 1.00])
+    T_goal = _down([0.55, 0.25, 0.85])
+    res = linear_approach(MODEL, "left", q0, T_goal, steps=10, collision=cm)
+    assert res.found, res.reason
+    assert res.path.shape == (11, 7)
+    for k, q in enumerate(res.path):
+        p = MODEL.fk(MODEL.with_arm(q0, "left", q), "left_ee")[:3, 3]
+        np.testing.assert_allclose(p, [0.55, 0.25, 1.00 - 0.015 * k], atol=1e-3)
+    res = linear_approach(MODEL, "left", q0, _down([0.55, 0.25, 0.70]), steps=10, collision=cm)
+    assert not res.found and "world" in res.reason  # the last steps go into the table
+
+
+def test_a_start_touching_the_table_can_be_fixed() -> None:
+    cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
+    z = next(z for z in np.arange(0.85, 0.70, -0.002) if not cm.is_free(_left_at([0.55, 0.2, float(z)])))
+    q_touch, q_up = _left_at([0.55, 0.2, float(z)]), _left_at([0.55, 0.2, 1.0])
+    strict = plan_motion(cm, q_touch, q_up, ("left_arm",))
+    assert not strict.found and strict.reason.startswith("start in collision")
+    fixed = plan_motion(cm, q_touch, q_up, ("left_arm",), params=PlannerParams(fix_start_rad=0.05))
+    assert fixed.found, fixed.reason
+    idx = MODEL.group_indices("left")
+    np.testing.assert_allclose(fixed.path[0], q_touch[idx])
+    assert cm.is_free(MODEL.with_arm(q_touch, "left", fixed.path[1]))
+    assert np.max(np.abs(fixed.path[1] - fixed.path[0])) <= 0.05 + 1e-12

@@ -1,0 +1,105 @@
+"""View pose: f_o at d = 0.6 m on the camera axis, feasible, fast, alternatives on request."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from skills.errors import InvalidInput
+from skills.kinematics.collision import CollisionModel
+from skills.kinematics.model import RobotModel
+from skills.kinematics.robot_config import load_robot_config
+from skills.observe.view_pose import ViewPoseParams, compute_view_pose
+
+CFG = load_robot_config()
+MODEL = RobotModel.from_config(CFG)
+
+
+@pytest.fixture(scope="module")
+def cm() -> CollisionModel:
+    model = CollisionModel(MODEL)
+    model.set_held_object(0.08, np.array([0.0, 0.0, 0.03]))  # a spray bottle's bounding sphere
+    return model
+
+
+def _holding() -> np.ndarray:
+    """The left arm just after a top grasp above the table."""
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T[:3, 3] = [0.55, 0.2, 0.85]
+    r = MODEL.ik("left", T)
+    assert r.found
+    return MODEL.with_arm(MODEL.home, "left", r.q)
+
+
+def test_view_pose_for_the_default_camera_is_f_o_and_fast(cm: CollisionModel) -> None:
+    q = _holding()
+    compute_view_pose(cm, q)  # warm caches
+    times = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        res = compute_view_pose(cm, q)
+        times.append(time.perf_counter() - t0)
+    assert res.found, res.reason
+    assert float(np.median(times)) <= 0.05
+    T_cam = MODEL.fk(q, "camera")
+    T_cam_fo = np.linalg.inv(T_cam) @ res.T_world_fo
+    np.testing.assert_allclose(T_cam_fo[:3, 3], [0.0, 0.0, 0.6], atol=1e-9)  # d = 0.5 m + 0.1 m
+    np.testing.assert_allclose(T_cam_fo[:3, 2], [0.0, 0.0, 1.0], atol=1e-9)  # approach parallel to z
+    # at 0.6 m the 8 cm held sphere comes within 5 mm of the table (< the 1 cm margin): the
+    # closest feasible pose is 5 cm nearer the camera on the same axis
+    T_cam_ee = np.linalg.inv(T_cam) @ res.T_world_ee
+    np.testing.assert_allclose(T_cam_ee[:3, 3], [0.0, 0.0, 0.55], atol=1e-9)
+    np.testing.assert_allclose(T_cam_ee[:3, 2], [0.0, 0.0, 1.0], atol=1e-9)
+    assert res.distance_to_fo == pytest.approx(0.05)
+    T_fk = MODEL.fk(MODEL.with_arm(q, "left", res.q_left), "left_ee")
+    assert np.linalg.norm(T_fk[:3, 3] - res.T_world_ee[:3, 3]) < 1e-3
+    assert cm.is_free(MODEL.with_arm(q, "left", res.q_left))
+
+
+def test_without_a_held_object_the_view_pose_is_f_o() -> None:
+    res = compute_view_pose(CollisionModel(MODEL), _holding())
+    assert res.found and res.candidates_tried == 1 and res.distance_to_fo == 0.0
+    np.testing.assert_allclose(res.T_world_ee, res.T_world_fo, atol=1e-12)
+
+
+def test_an_obstacle_at_f_o_moves_the_view_pose(cm: CollisionModel) -> None:
+    q = _holding()
+    base = compute_view_pose(cm, q)
+    p = (base.T_world_ee @ np.array([0.0, 0.0, 0.03, 1.0]))[:3]  # held sphere centre at the base pose
+    blocked = CollisionModel(MODEL)
+    blocked.set_held_object(0.08, np.array([0.0, 0.0, 0.03]))
+    # a box of points beside the held object, toward the right (-y), touching its sphere
+    blocked.set_static_points(p + np.array([0.0, -0.10, 0.0]) + np.random.default_rng(0).uniform(
+        -0.03, 0.03, (300, 3)))
+    t0 = time.perf_counter()
+    res = compute_view_pose(blocked, q)
+    seconds = time.perf_counter() - t0
+    assert res.found, res.reason
+    assert res.distance_to_fo > base.distance_to_fo and res.candidates_tried >= 1
+    assert blocked.is_free(MODEL.with_arm(q, "left", res.q_left))
+    assert seconds < 0.2  # budget; the reported figure is measured separately
+
+
+def test_alternative_view_poses(cm: CollisionModel) -> None:
+    q = _holding()
+    first = compute_view_pose(cm, q)
+    second = compute_view_pose(cm, q, skip=1)
+    other = compute_view_pose(cm, q, exclude=[first.T_world_ee], exclude_radius_m=0.03, exclude_angle_deg=45.0)
+    assert first.found and second.found and other.found
+    assert not np.allclose(first.T_world_ee, second.T_world_ee)
+    R = first.T_world_ee[:3, :3].T @ other.T_world_ee[:3, :3]
+    moved = np.linalg.norm(other.T_world_ee[:3, 3] - first.T_world_ee[:3, 3])
+    angle = math.acos(min(1.0, (np.trace(R) - 1) / 2))
+    assert moved >= 0.03 or angle >= math.radians(45.0)
+    assert second.distance_to_fo >= first.distance_to_fo
+
+
+def test_bad_parameters_raise() -> None:
+    with pytest.raises(InvalidInput):
+        ViewPoseParams(approach_sign=0)
+    with pytest.raises(InvalidInput):
+        ViewPoseParams(depth_offsets_m=(-0.2,))

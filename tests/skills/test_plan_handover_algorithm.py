@@ -1,0 +1,153 @@
+"""Algorithm 1 on the real robot model (pinocchio IK, sphere/fcl collision), seeded."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from test_sample_grasps import TABLE_Z, cylinder_mesh, cylinder_pose
+
+from skills.errors import InvalidInput
+from skills.kinematics.collision import AllowedContact, CollisionModel
+from skills.kinematics.model import RobotModel
+from skills.kinematics.robot_config import load_robot_config
+from skills.plan_handover import (
+    HANDOVER_INFEASIBLE,
+    HandoverParams,
+    joint_limit_proximity_cost,
+    plan_handover,
+    replan_from_grasp,
+)
+from skills.sample import SampleParams, sample_supportive_grasps
+
+
+def functional_in_object() -> np.ndarray:
+    """T_object_palm of the test functional grasp: right palm beside the cylinder near its +x end
+    (world: palm normal +y toward the axis, fingers down), in the cylinder's object frame."""
+    T_world_palm = np.eye(4)
+    T_world_palm[:3, 0], T_world_palm[:3, 1], T_world_palm[:3, 2] = [0, 1, 0], [1, 0, 0], [0, 0, -1]
+    T_world_palm[:3, 3] = [0.625, 0.045, 0.785]
+    return np.linalg.inv(cylinder_pose()) @ T_world_palm
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return RobotModel.from_config(load_robot_config())
+
+
+@pytest.fixture(scope="module")
+def collision(robot):
+    return CollisionModel(robot)
+
+
+@pytest.fixture(scope="module")
+def scene():
+    mesh = cylinder_mesh()
+    grasps = sample_supportive_grasps(mesh, SampleParams(seed=0, support_z_m=TABLE_Z)).grasps
+    T_obj = cylinder_pose()
+    return mesh, grasps, T_obj, T_obj @ functional_in_object()
+
+
+@pytest.fixture(scope="module")
+def plan(scene, robot, collision):
+    mesh, grasps, T_obj, f = scene
+    return plan_handover(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                         object_points_world=mesh.vertices)
+
+
+def _rot_err(A: np.ndarray, B: np.ndarray) -> float:
+    return math.acos(np.clip((np.trace(A[:3, :3].T @ B[:3, :3]) - 1) / 2, -1, 1))
+
+
+def test_plan_keeps_the_object_relative_pose_of_both_hands(plan, scene):
+    _, grasps, T_obj, f = scene
+    assert plan.found and plan.reason == ""
+    q = grasps[plan.grasp_index].T_world_grasp
+    np.testing.assert_allclose(np.linalg.inv(plan.q_star) @ plan.f_star, np.linalg.inv(q) @ f, atol=1e-6)
+    np.testing.assert_allclose(plan.q_star, plan.T_j @ q, atol=1e-12)
+    np.testing.assert_allclose(plan.T_world_object_handover, plan.T_j @ T_obj, atol=1e-12)
+    # the object keeps its pose in the gripper
+    np.testing.assert_allclose(np.linalg.inv(plan.q_star) @ plan.T_world_object_handover,
+                               np.linalg.inv(q) @ T_obj, atol=1e-9)
+
+
+def test_plan_joint_configurations_reach_both_hand_poses(plan, robot, collision):
+    q_full = robot.with_arm(robot.with_arm(robot.full_q(None), "left", plan.q_left), "right", plan.q_right)
+    T_left = robot.fk(q_full, "left_ee")
+    T_right = robot.fk(q_full, "right_palm_center")
+    assert np.linalg.norm(T_left[:3, 3] - plan.q_star[:3, 3]) < 1e-3
+    assert np.linalg.norm(T_right[:3, 3] - plan.f_star[:3, 3]) < 1e-3
+    assert _rot_err(T_left, plan.q_star) < math.radians(0.5) and _rot_err(T_right, plan.f_star) < math.radians(0.5)
+    assert robot.within_limits(q_full)
+    lo = np.concatenate([robot.chains["left"].lower, robot.chains["right"].lower])
+    hi = np.concatenate([robot.chains["left"].upper, robot.chains["right"].upper])
+    assert plan.cost == pytest.approx(joint_limit_proximity_cost(np.concatenate([plan.q_left, plan.q_right]), lo,
+                                                                 hi, HandoverParams().eps_rad))
+    assert 0.0 <= plan.cost < 1.0
+    touch = [AllowedContact("right_hand", tuple(float(v) for v in plan.f_star[:3, 3]), 0.12)]
+    assert collision.check(q_full, touch).free  # the right hand may touch the held object only
+
+
+def test_held_object_bounding_sphere_is_collision_checked(scene, robot, collision):
+    _, grasps, T_obj, f = scene
+    r = plan_handover(grasps[:2], f, robot, collision, HandoverParams(seed=0), object_radius_m=0.8,
+                      object_center_world=T_obj[:3, 3])  # a 0.8 m sphere always collides
+    assert not r.found and r.reason.startswith(HANDOVER_INFEASIBLE)
+    assert r.rejected.get("collision", 0) > 0 and r.n_evaluated == 0
+
+
+def test_plan_supportive_grasp_and_pregrasp_joints_reach_the_grasp(plan, scene, robot):
+    g = scene[1][plan.grasp_index]
+    for q_arm, T in ((plan.q_grasp_left, g.T_world_grasp), (plan.q_pregrasp_left, g.T_world_pregrasp)):
+        T_fk = robot.fk(robot.with_arm(robot.full_q(None), "left", q_arm), "left_ee")
+        assert np.linalg.norm(T_fk[:3, 3] - T[:3, 3]) < 1e-3
+
+
+def test_plan_is_seeded(scene, robot, collision, plan):
+    mesh, grasps, T_obj, f = scene
+    again = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                          object_points_world=mesh.vertices)
+    assert again.grasp_index == plan.grasp_index and again.cost == plan.cost
+    np.testing.assert_array_equal(again.T_j, plan.T_j)
+
+
+def test_object_far_out_of_reach_is_handover_infeasible_with_counts(scene, robot, collision):
+    mesh, grasps, T_obj, f = scene
+    shift = np.eye(4)
+    shift[0, 3] = 1.5
+    far = [type(g)(shift @ g.T_world_grasp, shift @ g.T_world_pregrasp, g.width_m, g.quality, g.contacts_world,
+                   g.normals_world, g.flipped) for g in grasps]
+    r = plan_handover(far, shift @ f, robot, collision, HandoverParams(seed=0), T_world_object=shift @ T_obj)
+    assert not r.found and r.q_star is None and r.grasp_index == -1 and r.cost == 1.0
+    assert r.reason.startswith(HANDOVER_INFEASIBLE)
+    assert r.rejected == {"grasp_infeasible": len(grasps)}
+
+
+def test_replan_from_the_held_grasp_searches_only_transforms(plan, scene, robot, collision):
+    mesh, grasps, T_obj, f = scene
+    q = grasps[plan.grasp_index].T_world_grasp
+    r = replan_from_grasp(q, f, robot, collision, HandoverParams(seed=1), T_world_object=T_obj,
+                          object_points_world=mesh.vertices)
+    assert r.found and r.grasp_index == 0
+    np.testing.assert_allclose(np.linalg.inv(r.q_star) @ r.f_star, np.linalg.inv(q) @ f, atol=1e-6)
+    np.testing.assert_allclose(r.q_star, r.T_j @ q, atol=1e-12)
+    # from the planned handover itself the identity is feasible: the best cost cannot be worse
+    again = replan_from_grasp(plan.q_star, plan.f_star, robot, collision, HandoverParams(seed=2, n_transforms=1),
+                              q_ref_left=plan.q_left, q_ref_right=plan.q_right,
+                              object_points_world=(plan.T_j[:3, :3] @ mesh.vertices.T).T + plan.T_j[:3, 3])
+    assert again.found and again.cost <= plan.cost + 1e-9
+
+
+def test_bad_poses_raise_invalid_input(scene, robot, collision):
+    _, grasps, _, f = scene
+    with pytest.raises(InvalidInput):
+        plan_handover(grasps, np.eye(3), robot, collision)
+    bad = f.copy()
+    bad[:3, :3] *= 2.0
+    with pytest.raises(InvalidInput, match="rotation"):
+        plan_handover(grasps, bad, robot, collision)
+    with pytest.raises(InvalidInput, match="SupportiveGrasp"):
+        plan_handover([np.eye(4)], f, robot, collision)
+    with pytest.raises(InvalidInput):
+        HandoverParams(eps_rad=0.0)

@@ -1,0 +1,182 @@
+"""Supportive grasp sampler: antipodal grasps on meshes lying on the table (real values, seeded).
+
+Also the shared test problems of the handover tests: ``from test_sample_grasps import ...``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from scipy.spatial import cKDTree
+
+from skills.errors import InvalidInput
+from skills.sample import NO_SUPPORTIVE_GRASP, SampleParams, sample_supportive_grasps
+
+TABLE_Z = 0.75
+CYL_RADIUS, CYL_LENGTH = 0.035, 0.2
+CYL_CENTER = np.array([0.55, 0.1, 0.785])
+CATEGORIES = Path(__file__).resolve().parents[2] / "config" / "categories"
+
+
+def cylinder_pose() -> np.ndarray:
+    """T_world_object of the test cylinder: its axis (object z) along world x, lying on the table."""
+    T = np.eye(4)
+    T[:3, :3] = trimesh.transformations.rotation_matrix(math.pi / 2, [0, 1, 0])[:3, :3]
+    T[:3, 3] = CYL_CENTER
+    return T
+
+
+def cylinder_mesh() -> trimesh.Trimesh:
+    """Cylinder r = 0.035 m, length 0.2 m lying on the table at (0.55, 0.1, 0.785), world frame."""
+    m = trimesh.creation.cylinder(radius=CYL_RADIUS, height=CYL_LENGTH, sections=48)
+    m.apply_transform(cylinder_pose())
+    return m
+
+
+def box_mesh() -> trimesh.Trimesh:
+    """Box 0.06 x 0.2 x 0.07 m standing on the table, world frame."""
+    b = trimesh.creation.box(extents=[0.06, 0.2, 0.07])
+    b.apply_translation([0.55, 0.1, TABLE_Z + 0.035])
+    return b
+
+
+def lying_category_mesh(category: str) -> trimesh.Trimesh:
+    """The category's canonical mesh turned on its side (object z -> world -y) on the table."""
+    m = trimesh.load(str(CATEGORIES / category / "canonical" / "mesh.obj"), force="mesh")
+    m.apply_transform(trimesh.transformations.rotation_matrix(math.pi / 2, [1, 0, 0]))
+    lo, hi = m.bounds
+    m.apply_translation([0.55 - (lo[0] + hi[0]) / 2, 0.1 - (lo[1] + hi[1]) / 2, TABLE_Z - lo[2]])
+    return m
+
+
+def cylinder_surface_distance(p: np.ndarray) -> np.ndarray:
+    """Distance [m] of world points (N, 3) to the side surface of the test cylinder."""
+    d = p - CYL_CENTER
+    return np.abs(np.hypot(d[:, 1], d[:, 2]) - CYL_RADIUS)
+
+
+@pytest.fixture(scope="module")
+def cylinder_result():
+    return sample_supportive_grasps(cylinder_mesh(), SampleParams(seed=3, support_z_m=TABLE_Z))
+
+
+def test_cylinder_gives_at_least_ten_grasps_doubled_by_180_deg(cylinder_result):
+    r = cylinder_result
+    assert r.found and r.reason == ""
+    assert len(r.grasps) >= 20 and len(r.grasps) % 2 == 0
+    assert r.n_candidates >= len(r.grasps) // 2
+    turn = np.diag([-1.0, -1.0, 1.0, 1.0])  # 180 deg about the approach axis
+    for g, g_flip in zip(r.grasps[::2], r.grasps[1::2], strict=True):
+        assert not g.flipped and g_flip.flipped
+        np.testing.assert_allclose(g_flip.T_world_grasp, g.T_world_grasp @ turn, atol=1e-12)
+        np.testing.assert_allclose(g_flip.contacts_world, g.contacts_world[::-1], atol=1e-12)
+
+
+def test_cylinder_grasps_are_antipodal_on_the_surface_within_the_width(cylinder_result):
+    params = SampleParams()
+    cone = math.atan(params.mu)
+    for g in cylinder_result.grasps:
+        assert params.width_min_m <= g.width_m <= params.width_max_m
+        assert np.all(cylinder_surface_distance(g.contacts_world) < 0.002)
+        x = g.T_world_grasp[:3, 0]  # closing direction, finger A -> fingers B/C
+        a, b = g.contacts_world
+        np.testing.assert_allclose((b - a) / np.linalg.norm(b - a), x, atol=1e-9)
+        assert g.width_m == pytest.approx(float(np.linalg.norm(b - a)), abs=1e-9)
+        for p, push in ((a, x), (b, -x)):  # true (analytic) inward normal inside the friction cone
+            d = p - CYL_CENTER
+            n_in = -np.array([0.0, d[1], d[2]]) / math.hypot(d[1], d[2])
+            assert math.acos(float(np.clip(n_in @ push, -1, 1))) <= cone + 1e-3
+
+
+def test_grasp_frames_approach_from_above_with_pregrasp_retreat(cylinder_result):
+    for g in cylinder_result.grasps:
+        T = g.T_world_grasp
+        np.testing.assert_allclose(T[:3, :3].T @ T[:3, :3], np.eye(3), atol=1e-9)
+        assert np.linalg.det(T[:3, :3]) == pytest.approx(1.0)
+        assert T[:3, 2] @ np.array([0.0, 0.0, -1.0]) > 0.999  # one camera: straight down
+        np.testing.assert_allclose(T[:3, 3], g.contacts_world.mean(axis=0), atol=1e-9)
+        np.testing.assert_allclose(g.T_world_pregrasp[:3, :3], T[:3, :3])
+        np.testing.assert_allclose(g.T_world_pregrasp[:3, 3], T[:3, 3] - 0.10 * T[:3, 2], atol=1e-12)
+        assert T[2, 3] + 0.035 >= TABLE_Z + 0.01 - 1e-9  # finger tips clear the table
+
+
+def test_selected_grasps_keep_one_centimetre_horizontal_separation(cylinder_result):
+    centres = np.array([g.T_world_grasp[:3, 3] for g in cylinder_result.grasps[::2]])
+    d = np.linalg.norm(centres[:, None, :2] - centres[None, :, :2], axis=2)
+    assert d[np.triu_indices(len(centres), 1)].min() >= 0.01 - 1e-12
+    q = [g.quality for g in cylinder_result.grasps[::2]]
+    assert all(v > 0 for v in q) and q == sorted(q, reverse=True)
+
+
+def test_box_gives_ten_grasps_across_its_short_side():
+    r = sample_supportive_grasps(box_mesh(), SampleParams(seed=1, support_z_m=TABLE_Z))
+    assert r.found and len(r.grasps) >= 20
+    for g in r.grasps:
+        assert g.width_m == pytest.approx(0.06, abs=0.002)  # the 0.2 m side exceeds the gripper
+        assert np.all(np.abs(np.abs(g.contacts_world[:, 0] - 0.55) - 0.03) < 0.002)
+        assert np.all(np.abs(np.abs(g.normals_world[:, 0]) - 1.0) < 1e-6)
+
+
+def test_sampling_is_seeded():
+    a = sample_supportive_grasps(cylinder_mesh(), SampleParams(seed=5))
+    b = sample_supportive_grasps(cylinder_mesh(), SampleParams(seed=5))
+    assert len(a.grasps) == len(b.grasps)
+    for ga, gb in zip(a.grasps, b.grasps, strict=True):
+        np.testing.assert_array_equal(ga.T_world_grasp, gb.T_world_grasp)
+
+
+@pytest.mark.parametrize("category", ["spray_bottle", "watering_can"])
+def test_category_canonical_mesh_on_its_side_gives_grasps_on_the_surface(category):
+    if not (CATEGORIES / category / "canonical" / "mesh.obj").is_file():
+        pytest.skip(f"no canonical mesh for {category}")
+    mesh = lying_category_mesh(category)
+    params = SampleParams(seed=0, n_cameras=3, support_z_m=TABLE_Z)
+    r = sample_supportive_grasps(mesh, params)
+    assert r.found and len(r.grasps) >= 20
+    surface = cKDTree(trimesh.sample.sample_surface_even(mesh, 60000, seed=0)[0])
+    for g in r.grasps:
+        assert params.width_min_m <= g.width_m <= params.width_max_m
+        assert np.all(surface.query(g.contacts_world)[0] < 0.002)
+        x = g.T_world_grasp[:3, 0]
+        assert -g.normals_world[0] @ x >= math.cos(math.atan(params.mu)) - 1e-9
+        assert g.normals_world[1] @ x >= math.cos(math.atan(params.mu)) - 1e-9
+
+
+def test_object_wider_than_the_gripper_gives_no_supportive_grasp():
+    big = trimesh.creation.box(extents=[0.3, 0.3, 0.1])
+    big.apply_translation([0.6, 0.0, TABLE_Z + 0.05])
+    r = sample_supportive_grasps(big, SampleParams(seed=0))
+    assert not r.found and r.grasps == ()
+    assert r.reason.startswith(NO_SUPPORTIVE_GRASP)
+
+
+def test_bad_input_raises_invalid_input():
+    with pytest.raises(InvalidInput):
+        sample_supportive_grasps(trimesh.Trimesh(vertices=np.zeros((0, 3)), faces=np.zeros((0, 3), int)))
+    nan = cylinder_mesh()
+    nan.vertices[0] = np.nan
+    with pytest.raises(InvalidInput):
+        sample_supportive_grasps(nan)
+    with pytest.raises(InvalidInput):
+        sample_supportive_grasps("not a mesh")
+    with pytest.raises(InvalidInput, match="width range"):
+        SampleParams(width_min_m=0.1, width_max_m=0.05)
+    with pytest.raises(InvalidInput, match="mu"):
+        SampleParams(mu=0.0)
+
+
+def test_triangle_soup_with_mixed_winding_gives_the_same_grasps():
+    mesh = cylinder_mesh()
+    faces = np.array(mesh.faces)
+    faces[::2] = faces[::2, ::-1]  # every other triangle wound the other way (normals inward)
+    soup = trimesh.Trimesh(vertices=np.array(mesh.vertices), faces=faces, process=False)
+    params = SampleParams(seed=3, support_z_m=TABLE_Z)
+    a, b = sample_supportive_grasps(mesh, params), sample_supportive_grasps(soup, params)
+    assert b.found and len(a.grasps) == len(b.grasps)
+    for ga, gb in zip(a.grasps, b.grasps, strict=True):
+        np.testing.assert_allclose(gb.T_world_grasp, ga.T_world_grasp, atol=1e-9)
+        np.testing.assert_allclose(gb.normals_world, ga.normals_world, atol=1e-9)
