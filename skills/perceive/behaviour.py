@@ -12,7 +12,7 @@ from typing import Any
 from executive.blackboard import keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.perceive.geometric import perceive_geometric
-from skills.perceive.params import PerceiveParams
+from skills.perceive.params import PerceiveParams, params_for_category
 
 
 class Capture(SkillBehaviour):
@@ -30,12 +30,11 @@ class Capture(SkillBehaviour):
 
 
 def perceive_params(context: Any) -> PerceiveParams:
-    """Perception parameters: the category's size range plus the tree config's overrides."""
+    """Perception parameters: the category's size range (lower bounds widened for a partial view)
+    plus the tree config's overrides."""
     cat = context.category
-    return context.tree.skill_params("perceive", PerceiveParams, category=cat.name,
-                                     extent_min_m=tuple(float(v) for v in cat.extent_min_m),
-                                     extent_max_m=tuple(float(v) for v in cat.extent_max_m),
-                                     seed=int(context.rng.integers(1 << 30)))
+    return params_for_category(cat.name, cat.extent_min_m, cat.extent_max_m,
+                               seed=int(context.rng.integers(1 << 30)), **context.tree.skills.get("perceive", {}))
 
 
 class Perceive(SkillBehaviour):

@@ -50,8 +50,8 @@ class Refine(SkillBehaviour):
         pre = kin.model.ik("right", f_prime @ _offset(ctx.category.grasp.pregrasp_offset_m), q_ref=ik.q,
                            q_full=q_full) if ik.found else ik
         q_handover = kin.model.with_arm(kin.model.with_arm(q_full, "left", plan.q_left), "right", ik.q)
-        radius = float(executed["radius_m"])
-        kin.collision.set_held_object(radius, (T_ee_object_actual @ np.append(_center_object(reg), 1.0))[:3])
+        # the right hand grasps the held object: check the arms against each other and the world only
+        kin.collision.set_held_object(None)
         actions.set_obstacles(kin, None)
         check = kin.collision.check(q_handover, _touch(f_prime)) if ik.found and pre.found else None
         free = check is not None and check.free
@@ -69,10 +69,10 @@ class Refine(SkillBehaviour):
             return Done({keys.IN_HAND: result, keys.PLAN: new_plan, keys.EXECUTED_GRASP: executed}, components,
                         feedback=feedback + ", plan still feasible")
         hp = ctx.tree.skill_params("plan_handover", HandoverParams, seed=int(ctx.rng.integers(1 << 30)))
-        center = (T_world_object_star @ np.append(_center_object(reg), 1.0))[:3]
+        points_star = _transform(T_world_object_star, np.asarray(reg.mesh_in_object_frame().vertices))
         replanned = replan_from_grasp(plan.q_star, f_prime, kin.model, kin.collision, hp,
-                                      T_world_object=T_world_object_star, object_radius_m=radius,
-                                      object_center_world=center, q_base=q_full,
+                                      T_world_object=T_world_object_star, object_points_world=points_star,
+                                      q_base=q_full,
                                       q_ref_left=plan.q_left, q_ref_right=plan.q_right)
         components["handover_pose_computation"] = replanned.seconds
         if not replanned.found:
@@ -92,13 +92,12 @@ def _offset(xyz: Any) -> np.ndarray:
 def _touch(T_world_palm: np.ndarray) -> tuple[Any, ...]:
     from skills.kinematics.collision import AllowedContact
 
-    return (AllowedContact("right_hand", tuple(float(v) for v in T_world_palm[:3, 3]), 0.12),
-            AllowedContact("left_hand", tuple(float(v) for v in T_world_palm[:3, 3]), 0.25))
+    p = (float(T_world_palm[0, 3]), float(T_world_palm[1, 3]), float(T_world_palm[2, 3]))
+    return (AllowedContact("right_hand", p, 0.12), AllowedContact("left_hand", p, 0.25))
 
 
-def _center_object(reg: Any) -> np.ndarray:
-    v = np.asarray(reg.mesh_in_object_frame().vertices)
-    return 0.5 * (v.min(axis=0) + v.max(axis=0))
+def _transform(T: np.ndarray, points: np.ndarray) -> np.ndarray:
+    return points @ T[:3, :3].T + T[:3, 3]
 
 
 def _replace(plan: Any, **changes: Any) -> Any:

@@ -13,7 +13,7 @@ from typing import Any
 from executive.blackboard import keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.register.params import ScaledRigidParams
-from skills.register.scaled_rigid import register_scaled_rigid
+from skills.register.scaled_rigid import register_observation
 
 
 class Register(SkillBehaviour):
@@ -35,9 +35,9 @@ class Register(SkillBehaviour):
         obs = inputs[keys.OBSERVATION]
         params = self.context.tree.skill_params("register", ScaledRigidParams,
                                                 seed=int(self.context.rng.integers(1 << 30)))
-        reg = register_scaled_rigid(obs.points_world, obs.T_world_object, self._canonical_mesh,
-                                    self.context.category.T_object_palm(), self._functional_point, params,
-                                    viewpoint_world=obs.viewpoint_world, table_plane=obs.table_plane)
+        # tries perception's pose hypotheses (it corrects 180 deg flips) and keeps the best fit
+        reg = register_observation(obs, self._canonical_mesh, self.context.category.T_object_palm(),
+                                   self._functional_point, params)
         components = {k: float(v) for k, v in reg.seconds.items()}
         if not reg.found:
             return Failed(reg.cause or "registration_diverged", reg.reason,

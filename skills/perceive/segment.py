@@ -1,0 +1,147 @@
+"""Geometric segmentation: table plane by RANSAC, Euclidean clusters above it, size test."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from skills.perceive.params import PerceiveParams
+
+
+@dataclass(frozen=True)
+class TablePlane:
+    """The support plane ``n . x + d = 0`` (world frame, unit n pointing up) and its inliers' xy box [m]."""
+
+    plane: np.ndarray  # (4,)
+    xy_min: np.ndarray  # (2,)
+    xy_max: np.ndarray  # (2,)
+    n_inliers: int
+
+    def height(self, points: np.ndarray) -> np.ndarray:
+        """Signed height of (N, 3) points above the plane [m]."""
+        return points @ self.plane[:3] + self.plane[3]
+
+
+@dataclass(frozen=True)
+class Cluster:
+    """One Euclidean cluster (or a union of nearby ones) above the table: points (N, 3), sorted extents (3,) [m]."""
+
+    points: np.ndarray
+    extents_m: np.ndarray
+    label: int
+    members: tuple[int, ...] = ()  # DBSCAN labels of a merged cluster (empty: just ``label``)
+
+
+def fit_table_plane(points: np.ndarray, params: PerceiveParams) -> TablePlane | None:
+    """The support plane: RANSAC planes are peeled off one by one (at most ``max_planes``);
+    among the horizontal ones, the highest that has at least a quarter of the largest one's
+    inliers wins (the table, not the floor beyond it). None when no horizontal plane is found.
+    """
+    import open3d as o3d
+
+    remaining = np.asarray(points, dtype=float)
+    horizontal: list[TablePlane] = []
+    cos_tilt = np.cos(np.radians(params.plane_max_tilt_deg))
+    for _ in range(params.max_planes):
+        if len(remaining) < max(params.plane_min_points, 3):
+            break
+        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(remaining))
+        model, inliers = pcd.segment_plane(distance_threshold=params.plane_distance_m, ransac_n=3,
+                                           num_iterations=params.plane_iterations,
+                                           probability=0.99999999)
+        inlier_index = np.asarray(inliers, dtype=np.int64)
+        if len(inlier_index) < params.plane_min_points:
+            break
+        plane = np.asarray(model, dtype=float)
+        plane /= np.linalg.norm(plane[:3])
+        if plane[2] < 0:
+            plane = -plane
+        if plane[2] >= cos_tilt:
+            xy = remaining[inlier_index, :2]
+            horizontal.append(TablePlane(plane=plane, xy_min=xy.min(axis=0), xy_max=xy.max(axis=0),
+                                         n_inliers=len(inlier_index)))
+        keep = np.ones(len(remaining), dtype=bool)
+        keep[inlier_index] = False
+        remaining = remaining[keep]
+    if not horizontal:
+        return None
+    largest = max(p.n_inliers for p in horizontal)
+    supported = [p for p in horizontal if p.n_inliers >= 0.25 * largest]
+    return max(supported, key=lambda p: -p.plane[3] / p.plane[2])  # height of the plane at x = y = 0
+
+
+def above_table(points: np.ndarray, table: TablePlane, params: PerceiveParams) -> np.ndarray:
+    """(N,) bool: points in the object height band above the plane and over the table's xy box."""
+    h = table.height(points)
+    m = params.table_margin_m
+    inside = np.all((points[:, :2] >= table.xy_min - m) & (points[:, :2] <= table.xy_max + m), axis=1)
+    return (h > params.above_table_min_m) & (h < params.above_table_max_m) & inside
+
+
+def cluster_points(points: np.ndarray, params: PerceiveParams) -> tuple[np.ndarray, list[Cluster]]:
+    """DBSCAN clusters of (N, 3) points; returns the labels (N,) (-1 = noise) and the clusters."""
+    import open3d as o3d
+
+    if len(points) == 0:
+        return np.zeros(0, dtype=np.int64), []
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+    labels = np.asarray(pcd.cluster_dbscan(eps=params.cluster_eps_m, min_points=params.cluster_min_points,
+                                           print_progress=False), dtype=np.int64)
+    clusters = []
+    for label in range(int(labels.max()) + 1 if len(labels) else 0):
+        pts = points[labels == label]
+        if len(pts) >= params.cluster_min_points:
+            clusters.append(Cluster(points=pts, extents_m=principal_extents(pts), label=label))
+    return labels, clusters
+
+
+def principal_extents(points: np.ndarray) -> np.ndarray:
+    """Extents of (N, 3) points along their principal axes, longest first [m]."""
+    centred = points - points.mean(axis=0)
+    _, vecs = np.linalg.eigh(centred.T @ centred)
+    spans = np.ptp(centred @ vecs, axis=0)
+    return np.sort(spans)[::-1]
+
+
+def select_cluster(clusters: list[Cluster], params: PerceiveParams) -> Cluster | None:
+    """The largest cluster, or union of nearby clusters, whose sorted extents fit the category's range.
+
+    A partial view often breaks one object into pieces (depth shadows at its edges, self
+    occlusion), so clusters closer than ``params.merge_gap_m`` are merged, largest first, as long
+    as the union stays within the upper extents. None when nothing fits.
+    """
+    from scipy.spatial import cKDTree
+
+    lo = np.asarray(params.extent_min_m)
+    hi = np.asarray(params.extent_max_m)
+    candidates: list[Cluster] = []
+    order = sorted(clusters, key=lambda c: len(c.points), reverse=True)
+    for seed in order:
+        merged = seed
+        grown = True
+        while grown:
+            grown = False
+            tree = cKDTree(merged.points)
+            for other in order:
+                if other.label in _labels(merged):
+                    continue
+                gap = float(np.min(tree.query(other.points, k=1)[0]))
+                if gap > params.merge_gap_m:
+                    continue
+                union = np.vstack([merged.points, other.points])
+                extents = principal_extents(union)
+                if np.all(extents <= hi):
+                    merged = Cluster(points=union, extents_m=extents, label=merged.label,
+                                     members=(*_labels(merged), other.label))
+                    tree = cKDTree(merged.points)
+                    grown = True
+        if np.all(merged.extents_m >= lo) and np.all(merged.extents_m <= hi):
+            candidates.append(merged)
+    if not candidates:
+        return None
+    return max(candidates, key=lambda c: len(c.points))
+
+
+def _labels(cluster: Cluster) -> tuple[int, ...]:
+    return cluster.members if cluster.members else (cluster.label,)

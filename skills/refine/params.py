@@ -1,0 +1,73 @@
+"""Parameters of the in-hand pose refinement (frozen, checked on construction)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from skills.errors import InvalidInput
+
+
+@dataclass(frozen=True)
+class InHandParams:
+    """In-hand ICP parameters. Distances in m, angles in degrees.
+
+    Attributes:
+        hand_box_min_m, hand_box_max_m: the cuboid filtered out around the supportive gripper,
+            in the ``left_ee`` frame (z approach, x closing). The default covers the gripper of
+            config/robot/dualarm.urdf: palm 0.08-0.13 m behind the tool point, fingers at
+            x = +-0.065 m reaching 0.03 m past it.
+        radius_margin_m: points farther than the expected object's bounding radius plus this
+            from its centre are dropped.
+        max_depth_m: depth readings beyond this are dropped.
+        voxel_m: voxel size of the observed cloud before ICP.
+        model_points: points sampled on the registered mesh.
+        coarse_correspondence_m, fine_correspondence_m, iterations: ICP settings (two stages).
+        start_rotation_deg, start_translation_m: perturbed starts around the expected pose
+            (+- about each object axis, +- along each axis) beside the expected pose itself.
+        max_rotation_deg, max_translation_m: solutions that move the object farther than this
+            from the expected pose are rejected (ICP flips, e.g. the 90-degree ones of the paper).
+        inlier_m: inlier distance for fitness and RMSE.
+        free_space_margin_m: margin of the free-space test that breaks ties between solutions.
+        min_points: fewer observed object points than this is ``refinement_failed``.
+        min_fitness: below this fitness the refinement is ``refinement_failed``.
+        max_rmse_m: above this RMSE the refinement is ``refinement_failed``.
+        seed: seed of the model sampling.
+    """
+
+    hand_box_min_m: tuple[float, float, float] = (-0.09, -0.06, -0.14)
+    hand_box_max_m: tuple[float, float, float] = (0.09, 0.06, 0.04)
+    radius_margin_m: float = 0.03
+    max_depth_m: float = 3.0
+    voxel_m: float = 0.003
+    model_points: int = 3000
+    coarse_correspondence_m: float = 0.025
+    fine_correspondence_m: float = 0.008
+    iterations: int = 30
+    start_rotation_deg: float = 10.0
+    start_translation_m: float = 0.015
+    max_rotation_deg: float = 30.0
+    max_translation_m: float = 0.06
+    inlier_m: float = 0.005
+    free_space_margin_m: float = 0.012
+    min_points: int = 100
+    min_fitness: float = 0.7
+    max_rmse_m: float = 0.004
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        lo = np.asarray(self.hand_box_min_m, dtype=float)
+        hi = np.asarray(self.hand_box_max_m, dtype=float)
+        if lo.shape != (3,) or hi.shape != (3,) or not np.all(hi > lo):
+            raise InvalidInput(f"InHandParams: need hand_box_min_m < hand_box_max_m (3 each), got {lo}, {hi}")
+        positive = {k: getattr(self, k) for k in (
+            "radius_margin_m", "max_depth_m", "voxel_m", "coarse_correspondence_m", "fine_correspondence_m",
+            "max_rotation_deg", "max_translation_m", "inlier_m", "free_space_margin_m", "max_rmse_m")}
+        bad = [k for k, v in positive.items() if not (np.isfinite(v) and v > 0)]
+        bad += [k for k in ("model_points", "iterations", "min_points") if int(getattr(self, k)) < 1]
+        bad += [k for k in ("start_rotation_deg", "start_translation_m") if getattr(self, k) < 0]
+        if bad:
+            raise InvalidInput(f"InHandParams: invalid {', '.join(bad)} (must be positive)")
+        if not 0.0 <= self.min_fitness <= 1.0:
+            raise InvalidInput(f"InHandParams: min_fitness must be in [0, 1], got {self.min_fitness}")
