@@ -1,0 +1,56 @@
+"""Ground-truth evaluation of DESIGN.md §4 (simulator only; never fed to the pipeline).
+
+Contacts are classified by the robot link they touch: the left hand (``left_finger*``,
+``left_gripper*``), the right hand (``right_hand*``, ``right_thumb*``, ``right_index*``,
+``right_middle*``, ``right_ring*``, ``right_little*``), either arm (``*_arm_*``, flanges),
+and the table.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pybullet as pb
+
+SPRAY_TIP_TOL_M = 0.015
+CAN_PALM_TOL_M = 0.025
+LEFT_HAND_PREFIXES = ("left_finger", "left_gripper", "left_ee")
+RIGHT_HAND_PREFIXES = ("right_hand", "right_thumb", "right_index", "right_middle", "right_ring",
+                       "right_little", "right_palm")
+
+
+def contact_report(client: int, object_body: int, robot_body: int, table_body: int,
+                   link_names: dict[int, str]) -> dict[str, Any]:
+    """Which parts touch the object now: {left_hand, right_hand, left_arm, right_arm, table, links}."""
+    points = pb.getContactPoints(bodyA=object_body, physicsClientId=client)
+    links: set[str] = set()
+    table = False
+    other = False
+    for p in points:
+        if p[2] == robot_body:
+            links.add(link_names.get(p[4], str(p[4])))
+        elif p[2] == table_body:
+            table = True
+        else:
+            other = True
+    left_hand = any(n.startswith(LEFT_HAND_PREFIXES) for n in links)
+    right_hand = any(n.startswith(RIGHT_HAND_PREFIXES) for n in links)
+    left_arm = any(n.startswith(("left_arm", "left_flange")) for n in links)
+    right_arm = any(n.startswith(("right_arm", "right_flange")) for n in links)
+    return {"left_hand": left_hand, "right_hand": right_hand, "left_arm": left_arm, "right_arm": right_arm,
+            "table": table, "other": other, "links": sorted(links)}
+
+
+def held_by_right_alone(report: dict[str, Any]) -> bool:
+    """The right hand touches the object and nothing else does (arm, left hand, table)."""
+    return bool(report["right_hand"] and not (report["left_hand"] or report["left_arm"] or report["table"]
+                                              or report["other"]))
+
+
+def functional_distance(category: str, functional_point_world: np.ndarray, index_tip_world: np.ndarray,
+                        palm_world: np.ndarray) -> tuple[float, float]:
+    """(distance [m] of the category's judged frame to the functional point, its tolerance [m])."""
+    if category == "spray_bottle":
+        return float(np.linalg.norm(index_tip_world - functional_point_world)), SPRAY_TIP_TOL_M
+    return float(np.linalg.norm(palm_world - functional_point_world)), CAN_PALM_TOL_M
