@@ -29,10 +29,10 @@ ARM_VEL = [1.7, 1.7, 1.7, 2.2, 2.4, 3.1, 3.1]
 ARM_SEGMENTS = [
     (0.06, "0 0 1", 0.065),  # j1 shoulder yaw
     (0.08, "0 1 0", 0.065),  # j2 shoulder pitch
-    (0.16, "0 0 1", 0.060),  # j3 upper-arm roll
-    (0.18, "0 1 0", 0.058),  # j4 elbow
-    (0.16, "0 0 1", 0.052),  # j5 forearm roll
-    (0.16, "0 1 0", 0.050),  # j6 wrist pitch
+    (0.20, "0 0 1", 0.060),  # j3 upper-arm roll
+    (0.22, "0 1 0", 0.058),  # j4 elbow
+    (0.20, "0 0 1", 0.052),  # j5 forearm roll
+    (0.20, "0 1 0", 0.050),  # j6 wrist pitch
     (0.06, "0 0 1", 0.045),  # j7 flange roll
 ]
 FLANGE_OFFSET_M = 0.045
@@ -328,8 +328,11 @@ def _hand() -> str:
 
 def _head() -> str:
     out = []
-    out.append(_link("head", _geom('<box size="0.08 0.26 0.07"/>', color="dark"), 0.5, (0.08, 0.26, 0.07)))
-    out.append(_joint("head_joint", "fixed", "torso", "head", "0.10 0 0.80"))
+    # the head on a neck that raises the camera 0.35 m above the torso, so the view pose (0.6 m along the
+    # optical axis) lies well above the table
+    neck = _geom('<cylinder radius="0.04" length="0.33"/>', "-0.10 0 -0.185", color="grey")
+    out.append(_link("head", _geom('<box size="0.08 0.26 0.07"/>', color="dark") + neck, 0.5, (0.08, 0.26, 0.07)))
+    out.append(_joint("head_joint", "fixed", "torso", "head", "0.10 0 1.00"))
     # optical frame: z forward (looking down ~55 deg toward the table), x right, y down
     pitch = math.radians(55.0)
     # R = Rx(-(90 deg + pitch)) * then yaw so x points to -y_world (right)

@@ -10,7 +10,7 @@ import numpy as np
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.grasp.inhand import fingers_hold
+from skills.grasp.inhand import fingers_hold, points_near
 
 RETREAT_M = 0.10
 
@@ -25,21 +25,21 @@ class Handover(SkillBehaviour):
     """Execute the handover of the (refined) plan."""
 
     STAGE = "handover"
-    READS = (keys.PLAN, keys.EXECUTED_GRASP, keys.REGISTRATION)
+    READS = (keys.PLAN, keys.REGISTRATION)
 
     def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
         from skills.kinematics.collision import AllowedContact
 
         ctx = self.context
         assert ctx is not None
-        plan, executed, reg = inputs[keys.PLAN], inputs[keys.EXECUTED_GRASP], inputs[keys.REGISTRATION]
+        plan, reg = inputs[keys.PLAN], inputs[keys.REGISTRATION]
         grasp = ctx.category.grasp
         robot = ctx.robot
         kin = actions.kinematics(ctx)
         actions.set_obstacles(kin, None)
-        v = np.asarray(reg.mesh_in_object_frame().vertices)
-        center_object = np.append(0.5 * (v.min(axis=0) + v.max(axis=0)), 1.0)
-        kin.collision.set_held_object(float(executed["radius_m"]), (executed["T_ee_object"] @ center_object)[:3])
+        # no held-object sphere here: the right wrist ends inside the bounding sphere of the object its hand
+        # grasps (Algorithm 1 checked the object's points against the right arm at h*)
+        kin.collision.set_held_object(None)
         q_full = kin.model.full_q(actions.measured_q(ctx))
         T_pre = plan.f_star @ _offset(grasp.pregrasp_offset_m)
         pre = kin.model.ik("right", T_pre, q_ref=plan.q_right, q_full=q_full)
@@ -57,11 +57,13 @@ class Handover(SkillBehaviour):
             return failure
         closed = actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
         hold = fingers_hold(closed.state.as_dict(), grasp.open_map(), grasp.closed_map(), closed.stalled)
+        if ctx.recorder is not None:
+            shot = ctx.client.capture(robot.camera.name)
+            ctx.recorder.save_image("handover_closed", shot.rgb, shot.depth)
         if not hold.held:
             return Failed("functional_grasp_missed", f"right hand closed on nothing: {hold.reason}",
                           {"closure": hold.closure})
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
-        kin.collision.set_held_object(None)
         failure = actions.move_linear(ctx, "left", plan.q_star @ _offset((0.0, 0.0, -RETREAT_M)), cancel,
                                       "left hand retreat")
         if failure:
@@ -70,7 +72,24 @@ class Handover(SkillBehaviour):
         failure = actions.move_joints(ctx, home_left, cancel, "left arm home")
         if failure:
             return failure
-        after = fingers_hold(actions.measured_q(ctx), grasp.open_map(), grasp.closed_map())
+        q_after = actions.measured_q(ctx)
+        after = fingers_hold(q_after, grasp.open_map(), grasp.closed_map())
         if not after.held:
             return Failed("functional_grasp_missed", f"the right hand lost the object: {after.reason}")
-        return Done(feedback=f"functional grasp held (closure {after.closure:.2f})")
+        # fingers hold their stall position even when the object slipped out: look for it in the hand
+        T_world_palm = kin.model.fk(q_after, robot.frames["right_palm_center"])
+        T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
+        v = np.asarray(reg.mesh_in_object_frame().vertices)
+        center = T_world_palm @ np.linalg.inv(T_object_palm) @ np.append(0.5 * (v.min(axis=0) + v.max(axis=0)), 1.0)
+        frame = ctx.client.capture(robot.camera.name)
+        if ctx.recorder is not None:
+            ctx.recorder.save_image("handover_done", frame.rgb, frame.depth)
+        radius = float(np.linalg.norm(v - 0.5 * (v.min(axis=0) + v.max(axis=0)), axis=1).max())
+        n_seen = points_near(frame.depth, frame.K, frame.T_world_camera, center[:3], radius,
+                             exclude_center_world=T_world_palm[:3, 3], exclude_radius_m=0.05,
+                             min_z_world=robot.table.top_z + 0.03)
+        if n_seen < 50:
+            return Failed("functional_grasp_missed",
+                          f"the camera sees only {n_seen} points where the object should be in the right hand",
+                          {"points": n_seen})
+        return Done(feedback=f"functional grasp held (closure {after.closure:.2f}, {n_seen} points seen)")

@@ -68,7 +68,9 @@ def perceive_geometric(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndar
         return fail("perception_no_object", "no horizontal support plane found in the depth image")
     candidates = down[above_table(down, table, params)]
     labels, clusters = cluster_points(candidates, params)
-    chosen = select_cluster(clusters, params)
+    # the object rests on the table: clusters hanging above it (a hand, an arm) are not candidates
+    resting = [c for c in clusters if float(np.min(table.height(c.points))) <= params.max_rest_gap_m]
+    chosen = select_cluster(resting, params)
     if chosen is None:
         seen = ", ".join(np.array2string(c.extents_m, precision=3) for c in clusters[:4]) or "none"
         return fail("perception_no_object",

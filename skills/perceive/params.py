@@ -27,6 +27,8 @@ class PerceiveParams:
         above_table_min_m, above_table_max_m: object points lie this high above the table.
         table_margin_m: object points project inside the table inliers' xy box grown by this.
         cluster_eps_m, cluster_min_points: DBSCAN neighbourhood radius and density.
+        max_rest_gap_m: a candidate cluster's lowest point is at most this high above the table [m]
+            (the object rests on it; a hand or arm above the table is not the object).
         merge_gap_m: clusters closer than this are merged into one object while the union fits
             the upper extents (one view often breaks an object into pieces).
         model_points: points sampled on the canonical model for ICP.
@@ -61,6 +63,7 @@ class PerceiveParams:
     cluster_eps_m: float = 0.015
     cluster_min_points: int = 15
     merge_gap_m: float = 0.04
+    max_rest_gap_m: float = 0.03
     model_points: int = 3000
     coarse_points: int = 600
     coarse_correspondence_m: float = 0.03
