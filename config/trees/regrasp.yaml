@@ -10,6 +10,4 @@ attempts:                     # bounded retries: the tree always ends
 n_cameras: 1                  # virtual top cameras of the first grasp sampling
 n_cameras_step: 2             # added per planning retry
 direct: true                  # try the direct functional grasp from the table first
-skills:                       # per-skill parameter overrides: {skill: {param: value}}
-  observe:
-    approach_sign: -1         # present the object to the camera: gripper z points back at it, palm behind
+skills: {}                    # per-skill parameter overrides: {skill: {param: value}}

@@ -52,7 +52,7 @@ class ViewPoseParams:
 
     d_min_m: float = 0.5
     offset_m: float = 0.1
-    approach_sign: int = 1
+    approach_sign: int = -1
     lateral_offsets_m: tuple[float, ...] = (0.0, 0.05, -0.05, 0.10, -0.10)
     depth_offsets_m: tuple[float, ...] = (0.0, 0.05, -0.05, 0.10)
     tilts_deg: tuple[float, ...] = (0.0, 15.0, 30.0)

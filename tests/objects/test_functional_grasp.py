@@ -110,8 +110,9 @@ def run_scripted_grasp(cat: CategoryConfig, T_world_object: np.ndarray, hold_s: 
                             bool(result["functional_success"]))
 
 
-# known object poses (world frame): upright, in mid-air in front of the right arm, yaw 0
-POSES = {"spray_bottle": (0.55, -0.1, 0.80), "watering_can": (0.60, -0.15, 0.80)}
+# known object poses (world frame): upright, in mid-air in front of the right arm, yaw 0 (the spray
+# grasp comes from behind the bottle: far enough out that the wrist stays outside the elbow-limited reach)
+POSES = {"spray_bottle": (0.75, -0.1, 0.85), "watering_can": (0.60, -0.15, 0.80)}
 
 
 def _outcome(category: str) -> GraspOutcome:

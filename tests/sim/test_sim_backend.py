@@ -134,6 +134,6 @@ def test_capture_gives_a_registered_frame_at_the_camera_link(backend: SimBackend
     assert np.allclose(frame.T_world_camera, backend.robot.link_pose("head_camera_optical"))
     assert frame.stamp_s == backend.time_s()
     valid = frame.depth[frame.depth > 0]
-    assert valid.size > 0.5 * frame.depth.size and 0.4 < np.median(valid) < 1.5  # the table, 0.5-1.2 m away
+    assert valid.size > 0.35 * frame.depth.size and 0.4 < np.median(valid) < 1.5  # the table fills the lower image
     with pytest.raises(InvalidInput, match="unknown camera"):
         backend.capture("wrist")

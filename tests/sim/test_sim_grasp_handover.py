@@ -119,7 +119,7 @@ def test_pinch_lifts_cylinder_then_handover_leaves_it_in_right_hand(cylinder: Pa
         assert contacts["left_hand"] and not contacts["table"]
 
         # handover: present the cylinder, right hand hooks it from the side, left opens and retreats
-        ho = _ik(b, "left_arm", "left_ee", _T([0.40, -0.05, 1.0], R_LEFT_DOWN), [lift])
+        ho = _ik(b, "left_arm", "left_ee", _T([0.50, -0.05, 1.0], R_LEFT_DOWN), [lift])
         _move(b, ho, 1.5)
         T_obj = b.object.pose(b.world.client)  # type: ignore[union-attr]
         c = T_obj[:3, 3]
@@ -140,7 +140,7 @@ def test_pinch_lifts_cylinder_then_handover_leaves_it_in_right_hand(cylinder: Pa
               {"right_thumb_joint1": 3.0, "right_thumb_joint2": 2.0})
         _hand(b, "left", {n: (-0.35 if n.endswith("joint1") else -0.5) for n in b.config.groups["left_hand"]},
               {n: 4.0 for n in b.config.groups["left_hand"]})
-        up = _ik(b, "left_arm", "left_ee", _T([0.40, -0.05, 1.12], R_LEFT_DOWN), [ho])
+        up = _ik(b, "left_arm", "left_ee", _T([0.50, -0.05, 1.12], R_LEFT_DOWN), [ho])
         _move(b, up, 1.0)
         result = b.evaluate()
         assert result["grasp_success"], result["contacts_after_hold"]

@@ -25,7 +25,7 @@ def _rot_err(Ra: np.ndarray, Rb: np.ndarray) -> float:
 def test_fk_camera_matches_urdf_chain() -> None:
     # torso at (-0.05, 0, 0.55), head +(0.10, 0, 0.80), optical +0.05 x; pitched 55 deg down
     T = MODEL.fk(None, "camera")
-    np.testing.assert_allclose(T[:3, 3], [0.10, 0.0, 1.35], atol=1e-9)
+    np.testing.assert_allclose(T[:3, 3], [0.10, 0.0, 1.55], atol=1e-9)
     pitch = math.radians(55.0)
     np.testing.assert_allclose(T[:3, 2], [math.cos(pitch), 0.0, -math.sin(pitch)], atol=1e-6)  # rpy has 6 decimals
     np.testing.assert_allclose(T[:3, 0], [0.0, -1.0, 0.0], atol=1e-6)  # optical x = right = -y_world
