@@ -94,7 +94,7 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
     progress = Progress(quiet=options.quiet)
     t0 = time.perf_counter()
     evaluation: dict[str, Any] | None = None
-    client = RobotClient(robot, connect=options.connect, wait_driver_s=10.0)
+    client = RobotClient(robot, connect=options.connect, wait_driver_s=5.0)
     try:
         client.open()
     except DriverError as e:

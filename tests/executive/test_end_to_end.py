@@ -1,0 +1,63 @@
+"""End to end over zenoh: the stand-in in a child process, the tree in another (slow)."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from executive.commands.demo import free_port, start_stand_in, stop_stand_in, wait_listening
+from executive.session import complete_components
+
+ROOT = Path(__file__).resolve().parents[2]
+RESULT_KEYS = {"outcome", "functional_success", "grasp_success", "failure", "stages", "components", "metrics"}
+
+
+@pytest.mark.slow
+def test_demo_runs_the_regrasp_tree_against_the_stand_in(tmp_path: Path) -> None:
+    out = subprocess.run([sys.executable, "-m", "executive.cli", "demo", "--seed", "2", "--quiet",
+                          "--json", str(tmp_path / "r.json"), "--record-dir", str(tmp_path / "runs")],
+                         cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert out.returncode in (0, 1), out.stderr[-2000:]
+    result = json.loads((tmp_path / "r.json").read_text())
+    assert RESULT_KEYS <= set(result)
+    assert set(result["components"]) == set(complete_components({}))
+    assert result["components"]["complete_pipeline"] == pytest.approx(
+        sum(v for k, v in result["components"].items() if k != "complete_pipeline"), abs=1e-3)
+    for stage in ("prepare", "capture", "perceive", "register"):
+        assert result["stages"][stage]["attempts"] >= 1
+    assert isinstance(result["functional_success"], bool) and isinstance(result["grasp_success"], bool)
+    assert (out.returncode == 0) == (result["outcome"] == "success")
+    if result["outcome"] == "failure":
+        assert result["failure"]["cause"]
+    record = Path(result["record"])
+    assert (record / "events.jsonl").stat().st_size > 0 and (record / "summary.png").is_file()
+    assert list((record / "images").glob("scene_*_rgb.png"))
+
+
+@pytest.mark.slow
+def test_killing_the_stand_in_mid_run_ends_the_run_within_2_s(tmp_path: Path) -> None:
+    port = free_port()
+    sim = start_stand_in("spray_bottle", "white", 0.0, 3, port, gui=False)
+    try:
+        assert wait_listening(sim, port, 120.0) is None
+        run = subprocess.Popen([sys.executable, "-m", "executive.cli", "run", "--port", str(port), "--quiet",
+                                "--json", str(tmp_path / "r.json"), "--record-dir", ""], cwd=ROOT,
+                               stderr=subprocess.PIPE, text=True)
+        time.sleep(6.0)  # the tree is running (perceiving or moving)
+        assert run.poll() is None, "the run ended before the stand-in was killed"
+        sim.send_signal(signal.SIGKILL)
+        t_kill = time.monotonic()
+        run.wait(timeout=30)
+        elapsed = time.monotonic() - t_kill
+    finally:
+        stop_stand_in(sim)
+    assert run.returncode == 1
+    result = json.loads((tmp_path / "r.json").read_text())
+    assert result["failure"]["cause"] == "driver_lost"
+    assert elapsed <= 2.0, f"the run took {elapsed:.2f} s to end after the driver died"
