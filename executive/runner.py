@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -69,7 +69,7 @@ class Runner:
     """
 
     def __init__(self, root: py_trees.behaviour.Behaviour, context: SkillContext, cfg: TreeConfig,
-                 on_tick: list[TickHook] | None = None) -> None:
+                 on_tick: Sequence[TickHook] | None = None) -> None:
         self.tree = py_trees.trees.BehaviourTree(root)
         self.context = context
         self.cfg = cfg

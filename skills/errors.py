@@ -11,7 +11,7 @@ class RegraspError(Exception):
     """Root of every exception regrasp raises on purpose."""
 
 
-class InvalidInput(RegraspError):
+class InvalidInput(RegraspError):  # noqa: N818 - the CLI's 'bad input' class, named as DESIGN.md says
     """Bad input from a user or the network: a config, a mesh, a flag, a message.
 
     The CLI turns it into a one-line message on stderr and exit code 2.

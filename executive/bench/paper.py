@@ -101,9 +101,13 @@ def run_category(category: str, instances: list[tuple[str, str]], yaws: tuple[fl
                     row["functional"] += int(bool(result["functional_success"]))
                     cause = result["failure"]["cause"] if result["failure"] else "none"
                     causes[cause] = causes.get(cause, 0) + 1
+                    evaluation = result["metrics"].get("evaluation") or {}
                     row["runs"].append({"yaw_deg": yaw, "seed": trial_seed, "outcome": result["outcome"],
                                         "functional": result["functional_success"], "grasp": result["grasp_success"],
-                                        "cause": cause})
+                                        "cause": cause, "stage": (result["failure"] or {}).get("stage"),
+                                        "message": (result["failure"] or {}).get("message"),
+                                        "functional_distance_m": evaluation.get("functional_distance_m"),
+                                        "record": result.get("record")})
                     for key, value in result["components"].items():
                         components.setdefault(key, []).append(float(value))
                     print(f"{category} {name} yaw {yaw:+.0f} trial {trial}: {result['outcome']} "

@@ -14,7 +14,7 @@ from types import ModuleType
 from skills.errors import InvalidInput
 
 NAME = "bench"
-HELP = "run a benchmark: " + "|".join(["paper", "perception", "registration", "faults", "driver"])
+HELP = "run a benchmark (`regrasp bench --help` lists them)"
 
 
 def bench_modules() -> dict[str, ModuleType]:

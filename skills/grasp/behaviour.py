@@ -15,9 +15,10 @@ import numpy as np
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.grasp.inhand import fingers_hold, points_near
+from skills.grasp.inhand import HAND_LINKS, MIN_SEEN, depth_points_world, fingers_hold, surface_points_seen
 
 LIFT_M = 0.12
+LIFT_SEEN_TOL_M = 0.025  # the object may have moved in the grasp (refine measures it later)
 
 
 def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndarray:
@@ -30,12 +31,6 @@ def object_radius(registration: Any) -> float:
     """Bounding-sphere radius of the registered mesh about its box centre [m]."""
     v = np.asarray(registration.deformed_mesh.vertices)
     return float(np.linalg.norm(v - 0.5 * (v.min(axis=0) + v.max(axis=0)), axis=1).max())
-
-
-def _center_object(registration: Any) -> np.ndarray:
-    """Box centre of the registered mesh in its object frame (3,) [m]."""
-    v = np.asarray(registration.mesh_in_object_frame().vertices)
-    return 0.5 * (v.min(axis=0) + v.max(axis=0))
 
 
 class Prepare(SkillBehaviour):
@@ -100,13 +95,15 @@ class SupportiveGrasp(SkillBehaviour):
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
             ctx.recorder.save_image(f"lifted_{self.attempt():02d}", frame.rgb, frame.depth)
-        center = T_world_ee @ T_ee_object @ np.append(_center_object(reg), 1.0)
-        n_seen = points_near(frame.depth, frame.K, frame.T_world_camera, center[:3], object_radius(reg),
-                             exclude_center_world=T_world_ee[:3, 3], exclude_radius_m=0.06,
-                             min_z_world=robot.table.top_z + 0.03)
-        if n_seen < 50:
-            return Failed("grasp_missed", f"the camera sees only {n_seen} points where the lifted object should be",
-                          {"points": n_seen})
+        T_world_object = T_world_ee @ T_ee_object
+        surface = np.asarray(reg.mesh_in_object_frame().vertices) @ T_world_object[:3, :3].T + T_world_object[:3, 3]
+        hand = np.array([kin.model.fk(after, link)[:3, 3] for link in HAND_LINKS["left"]])
+        cloud = depth_points_world(frame.depth, frame.K, frame.T_world_camera)
+        cloud = cloud[cloud[:, 2] > robot.table.top_z + 0.02]  # the table under the lifted object does not count
+        n_seen = surface_points_seen(cloud, surface, LIFT_SEEN_TOL_M, hand, 0.03)
+        if n_seen < MIN_SEEN:
+            return Failed("grasp_missed", f"the camera sees only {n_seen} points of the object where the gripper "
+                          "should hold it", {"points": n_seen})
         executed = {"T_ee_object": T_ee_object, "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
                     "points_seen": n_seen, "closure": hold.closure, "radius_m": object_radius(reg)}
         return Done({keys.EXECUTED_GRASP: executed},

@@ -9,6 +9,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+# links whose neighbourhood is the hand, not the object, in a depth frame
+HAND_LINKS = {
+    "left": ("left_gripper_palm", "left_finger_a_proximal", "left_finger_a_distal", "left_finger_b_proximal",
+             "left_finger_b_distal", "left_finger_c_proximal", "left_finger_c_distal", "left_ee"),
+    "right": ("right_hand_palm", "right_palm_center", "right_index_proximal", "right_index_distal", "right_index_tip",
+              "right_middle_proximal", "right_middle_distal", "right_ring_proximal", "right_ring_distal",
+              "right_little_proximal", "right_little_distal", "right_thumb_base", "right_thumb_proximal",
+              "right_thumb_distal"),
+}
+MIN_SEEN = 100  # observed points on the expected object surface that confirm the object is there
+
 
 @dataclass(frozen=True)
 class HoldCheck:
@@ -56,22 +67,33 @@ def fingers_hold(positions: dict[str, float], open_q: dict[str, float], closed_q
                      tuple(blocked), closure)
 
 
-def points_near(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, center_world: np.ndarray,
-                radius_m: float, exclude_center_world: np.ndarray | None = None,
-                exclude_radius_m: float = 0.0, min_z_world: float = -np.inf) -> int:
-    """Count depth points within ``radius_m`` of ``center_world`` (minus an excluded sphere).
+def depth_points_world(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, stride: int = 2) -> np.ndarray:
+    """(N, 3) world points of the valid depth pixels (every ``stride``-th row and column) [m]."""
+    d = depth[::stride, ::stride]
+    v, u = np.nonzero(np.isfinite(d) & (d > 0))
+    z = d[v, u].astype(float)
+    u, v = u * stride, v * stride
+    p = np.stack([(u - K[0, 2]) * z / K[0, 0], (v - K[1, 2]) * z / K[1, 1], z], axis=1)
+    return p @ T_world_camera[:3, :3].T + T_world_camera[:3, 3]
+
+
+def surface_points_seen(points_world: np.ndarray, surface_world: np.ndarray, tol_m: float,
+                        exclude_world: np.ndarray | None = None, exclude_radius_m: float = 0.0) -> int:
+    """How many observed points lie within ``tol_m`` of the expected object surface.
 
     Args:
-        depth: (H, W) [m]; 0/NaN missing. K: (3, 3). T_world_camera: (4, 4) optical frame.
-        center_world: (3,) [m]. exclude_center_world: (3,) e.g. the gripper palm [m].
-        min_z_world: only points above this height count (e.g. clear of the table) [m].
+        points_world: (N, 3) observed points [m].
+        surface_world: (M, 3) points sampled on the object's surface where it should be [m].
+        tol_m: distance to the surface that counts as seeing it [m].
+        exclude_world: (E, 3) robot points (hand frames) whose neighbourhood does not count [m].
+        exclude_radius_m: radius of those neighbourhoods [m].
     """
-    v, u = np.nonzero(np.isfinite(depth) & (depth > 0))
-    z = depth[v, u].astype(float)
-    x = (u - K[0, 2]) * z / K[0, 0]
-    y = (v - K[1, 2]) * z / K[1, 1]
-    p = np.stack([x, y, z], axis=1) @ T_world_camera[:3, :3].T + T_world_camera[:3, 3]
-    near = (np.linalg.norm(p - center_world, axis=1) < radius_m) & (p[:, 2] > min_z_world)
-    if exclude_center_world is not None and exclude_radius_m > 0:
-        near &= np.linalg.norm(p - exclude_center_world, axis=1) > exclude_radius_m
+    from scipy.spatial import cKDTree
+
+    if len(points_world) == 0:
+        return 0
+    near = cKDTree(surface_world).query(points_world, k=1, distance_upper_bound=tol_m)[0] <= tol_m
+    if exclude_world is not None and len(exclude_world) and exclude_radius_m > 0:
+        d_robot = cKDTree(exclude_world).query(points_world, k=1)[0]
+        near &= d_robot > exclude_radius_m
     return int(near.sum())

@@ -10,9 +10,10 @@ import numpy as np
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.grasp.inhand import fingers_hold, points_near
+from skills.grasp.inhand import HAND_LINKS, MIN_SEEN, depth_points_world, fingers_hold, surface_points_seen
 
 RETREAT_M = 0.10
+SEEN_TOL_M = 0.015  # after the in-hand correction the object's pose is known to about a centimetre
 
 
 def _offset(xyz: Any) -> np.ndarray:
@@ -47,7 +48,8 @@ class Handover(SkillBehaviour):
             return Failed("ik_failed", f"functional pregrasp at the handover: {pre.reason}")
         actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
         # the right hand ends next to the held object: near f* it may enter the object's bounding sphere
-        touch = (AllowedContact("right_hand", tuple(float(x) for x in plan.f_star[:3, 3]), 0.15),)
+        f = plan.f_star[:3, 3]
+        touch = (AllowedContact("right_hand", (float(f[0]), float(f[1]), float(f[2])), 0.15),)
         goal = {**actions.arm_goal(ctx, "left", plan.q_left), **actions.arm_goal(ctx, "right", pre.q)}
         failure = actions.move_joints(ctx, goal, cancel, "both arms to the handover pose", allowed=touch)
         if failure:
@@ -79,17 +81,16 @@ class Handover(SkillBehaviour):
         # fingers hold their stall position even when the object slipped out: look for it in the hand
         T_world_palm = kin.model.fk(q_after, robot.frames["right_palm_center"])
         T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
-        v = np.asarray(reg.mesh_in_object_frame().vertices)
-        center = T_world_palm @ np.linalg.inv(T_object_palm) @ np.append(0.5 * (v.min(axis=0) + v.max(axis=0)), 1.0)
+        T_world_object = T_world_palm @ np.linalg.inv(T_object_palm)
+        surface = np.asarray(reg.mesh_in_object_frame().vertices) @ T_world_object[:3, :3].T + T_world_object[:3, 3]
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
             ctx.recorder.save_image("handover_done", frame.rgb, frame.depth)
-        radius = float(np.linalg.norm(v - 0.5 * (v.min(axis=0) + v.max(axis=0)), axis=1).max())
-        n_seen = points_near(frame.depth, frame.K, frame.T_world_camera, center[:3], radius,
-                             exclude_center_world=T_world_palm[:3, 3], exclude_radius_m=0.05,
-                             min_z_world=robot.table.top_z + 0.03)
-        if n_seen < 50:
+        hand = np.array([kin.model.fk(q_after, link)[:3, 3] for link in HAND_LINKS["right"]])
+        n_seen = surface_points_seen(depth_points_world(frame.depth, frame.K, frame.T_world_camera), surface,
+                                     SEEN_TOL_M, hand, 0.03)
+        if n_seen < MIN_SEEN:
             return Failed("functional_grasp_missed",
-                          f"the camera sees only {n_seen} points where the object should be in the right hand",
+                          f"the camera sees only {n_seen} points of the object where the right hand should hold it",
                           {"points": n_seen})
         return Done(feedback=f"functional grasp held (closure {after.closure:.2f}, {n_seen} points seen)")

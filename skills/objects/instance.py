@@ -132,7 +132,7 @@ def load_instance(folder: str | Path, check_mesh: bool = True) -> Instance:
         mass_kg=mass,
         functional_point=_vec3(folder, "functional_point", data["functional_point"]),
         functional_axis=axis / norm,
-        color_rgba=color,  # type: ignore[arg-type]
+        color_rgba=color,
         split=str(data.get("split", "user")),
         params=dict(data.get("params") or {}),
     )
