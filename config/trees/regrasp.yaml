@@ -10,4 +10,6 @@ attempts:                     # bounded retries: the tree always ends
 n_cameras: 1                  # virtual top cameras of the first grasp sampling
 n_cameras_step: 2             # added per planning retry
 direct: true                  # try the direct functional grasp from the table first
-skills: {}                    # per-skill parameter overrides: {skill: {param: value}}
+skills:                       # per-skill parameter overrides: {skill: {param: value}}
+  observe:
+    max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate

@@ -50,8 +50,15 @@ class Handover(SkillBehaviour):
         # the right hand ends next to the held object: near f* it may enter the object's bounding sphere
         f = plan.f_star[:3, 3]
         touch = (AllowedContact("right_hand", (float(f[0]), float(f[1]), float(f[2])), 0.15),)
-        goal = {**actions.arm_goal(ctx, "left", plan.q_left), **actions.arm_goal(ctx, "right", pre.q)}
-        failure = actions.move_joints(ctx, goal, cancel, "both arms to the handover pose", allowed=touch)
+        left_goal, right_goal = actions.arm_goal(ctx, "left", plan.q_left), actions.arm_goal(ctx, "right", pre.q)
+        failure = actions.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
+                                      allowed=touch)
+        if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
+            # the synchronised 14-DoF search can miss the narrow passage where the hands meet: one arm
+            # after the other (the left brings the object, then the right comes to its pregrasp) is easier
+            failure = (actions.move_joints(ctx, left_goal, cancel, "left arm to the handover pose", allowed=touch)
+                       or actions.move_joints(ctx, right_goal, cancel, "right arm to the functional pregrasp",
+                                              allowed=touch))
         if failure:
             return failure
         failure = actions.move_linear(ctx, "right", plan.f_star, cancel, "right hand approach", allowed=touch)
