@@ -86,7 +86,9 @@ def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Eve
     from skills.motion.planner import PlannerParams, plan_motion
 
     kin = kinematics(ctx)
-    start = measured_q(ctx)
+    # the measured state may sit a hair outside a limit after contact: plan from its projection
+    start = {j: min(max(v, ctx.robot.limits[j].lower), ctx.robot.limits[j].upper) if j in ctx.robot.limits else v
+             for j, v in measured_q(ctx).items()}
     q_goal = {**start, **goal}
     if max(abs(goal[j] - start[j]) for j in goal) < 1e-3:
         return None

@@ -37,7 +37,7 @@ from skills.kinematics.ik import IkParams, reachable
 from skills.kinematics.model import RobotModel
 from skills.plan_handover.cost import joint_limit_proximity_cost
 from skills.plan_handover.params import HANDOVER_INFEASIBLE, REJECT_KEYS, HandoverParams, HandoverPlan
-from skills.plan_handover.transforms import sample_local_transforms, sample_transforms
+from skills.plan_handover.transforms import sample_local_transforms, sample_transforms, upright_rotations
 
 
 @dataclass
@@ -213,6 +213,14 @@ def _plan(s: _Search, t0: float, best: _Best, T_world_object: np.ndarray | None,
                         q_grasp, q_pre, "", rejected, s.n_evaluated, seconds)
 
 
+def _upright(rng: np.random.Generator, params: HandoverParams, T_world_object: np.ndarray | None) -> np.ndarray | None:
+    """Rotations that stand the object up (when asked for and its pose is known), else None."""
+    if params.object_up_tolerance_deg is None or T_world_object is None:
+        return None
+    tolerance = np.radians(params.object_up_tolerance_deg)
+    return upright_rotations(rng, params.n_transforms, T_world_object[:3, 2], tolerance)
+
+
 def _grasp_poses(grasps: Sequence[Any]) -> list[tuple[np.ndarray, np.ndarray]]:
     out = []
     for k, g in enumerate(grasps):
@@ -272,7 +280,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
             continue
         grasp_joints[i] = joints
         m = 0.5 * (T_q[:3, 3] + T_f[:3, 3])
-        transforms = sample_transforms(s.rng, params.n_transforms, m, box_lo, box_hi, params.max_angle_rad)
+        transforms = sample_transforms(s.rng, params.n_transforms, m, box_lo, box_hi, params.max_angle_rad,
+                                       _upright(s.rng, params, T_obj))
         ref = (best.q_left, best.q_right) if best.q_left is not None and best.q_right is not None \
             else (joints[0], q_right_ref)
         _search_transforms(s, i, T_q, T_f, transforms, best, ref)
@@ -315,7 +324,8 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
     m = 0.5 * (T_q[:3, 3] + T_f[:3, 3])
     local = sample_local_transforms(s.rng, params.n_local, m, params.local_translation_m, params.local_angle_rad)
     wide = sample_transforms(s.rng, params.n_transforms, m, np.asarray(params.box_min_world, float),
-                             np.asarray(params.box_max_world, float), params.max_angle_rad)
+                             np.asarray(params.box_max_world, float), params.max_angle_rad,
+                             _upright(s.rng, params, T_obj))
     ref_l = q_ref_left if q_ref_left is not None else s.q_base[robot.group_indices("left")]
     ref_r = q_ref_right if q_ref_right is not None else s.q_base[robot.group_indices("right")]
     for batch in (local, wide):

@@ -42,6 +42,9 @@ class HandoverParams:
         max_object_points: object surface points kept for the held-object check.
         n_local: replan only: transforms sampled close to identity before the global ones.
         local_translation_m, local_angle_rad: replan only: size of the local samples.
+        object_up_tolerance_deg: when set (and the object pose is given), T_j's rotation turns the
+            object upright: its z axis ends within this angle of world z, any yaw (the functional
+            grasp is made for an upright object); None samples rotations as the paper does.
         seed: seed of the transform sampler and the IK seeds.
     """
 
@@ -61,9 +64,13 @@ class HandoverParams:
     n_local: int = 16
     local_translation_m: float = 0.05
     local_angle_rad: float = math.radians(30.0)
+    object_up_tolerance_deg: float | None = None
     seed: int = 0
 
     def __post_init__(self) -> None:
+        if self.object_up_tolerance_deg is not None and not 0.0 <= self.object_up_tolerance_deg <= 180.0:
+            raise InvalidInput(f"HandoverParams.object_up_tolerance_deg must lie in [0, 180], "
+                               f"got {self.object_up_tolerance_deg}")
         if not (self.eps_rad > 0 and math.isfinite(self.eps_rad)):
             raise InvalidInput(f"HandoverParams.eps_rad must be > 0, got {self.eps_rad}")
         if not 0.0 <= self.c_stop <= 1.0:

@@ -28,8 +28,28 @@ def transform_about_midpoint(m_world: np.ndarray, t_world: np.ndarray, R_world: 
     return T
 
 
+def upright_rotations(rng: np.random.Generator, n: int, z_object_world: np.ndarray, tolerance_rad: float,
+                      ) -> np.ndarray:
+    """``n`` rotations (n, 3, 3) that turn the object's z axis (3,) to within ``tolerance_rad`` of
+    world z, with a uniform yaw about world z."""
+    z = z_object_world / np.linalg.norm(z_object_world)
+    up = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, up)
+    if np.linalg.norm(axis) < 1e-9:  # already upright (or upside down: turn about world x)
+        align = np.eye(3) if z[2] > 0 else axis_angle_matrix(np.array([1.0, 0.0, 0.0]), np.pi)
+    else:
+        align = axis_angle_matrix(axis, float(np.arccos(np.clip(z @ up, -1.0, 1.0))))
+    out = np.empty((n, 3, 3))
+    for k in range(n):
+        phi = rng.uniform(0.0, 2.0 * np.pi)
+        tilt = axis_angle_matrix(np.array([np.cos(phi), np.sin(phi), 0.0]), float(rng.uniform(0.0, tolerance_rad)))
+        yaw = axis_angle_matrix(up, float(rng.uniform(-np.pi, np.pi)))
+        out[k] = tilt @ yaw @ align
+    return out
+
+
 def sample_transforms(rng: np.random.Generator, n: int, m_world: np.ndarray, box_min: np.ndarray,
-                      box_max: np.ndarray, max_angle_rad: float) -> np.ndarray:
+                      box_max: np.ndarray, max_angle_rad: float, rotations: np.ndarray | None = None) -> np.ndarray:
     """``n`` transforms (n, 4, 4) whose translation brings the midpoint into the box.
 
     Args:
@@ -38,13 +58,14 @@ def sample_transforms(rng: np.random.Generator, n: int, m_world: np.ndarray, box
         m_world: (3,) midpoint of the two hand positions before the transform [m].
         box_min, box_max: (3,) corners of the target box of the midpoint, world [m].
         max_angle_rad: rotation angles uniform in [0, max_angle_rad], axes uniform on S^2.
+        rotations: (n, 3, 3) rotations to use instead (e.g. :func:`upright_rotations`).
     """
     out = np.empty((n, 4, 4))
     targets = rng.uniform(box_min, box_max, size=(n, 3))
     axes = rng.normal(size=(n, 3))
     angles = rng.uniform(0.0, max_angle_rad, size=n)
     for k in range(n):
-        R = axis_angle_matrix(axes[k], float(angles[k]))
+        R = axis_angle_matrix(axes[k], float(angles[k])) if rotations is None else rotations[k]
         out[k] = transform_about_midpoint(m_world, targets[k] - m_world, R)
     return out
 

@@ -151,3 +151,15 @@ def test_bad_poses_raise_invalid_input(scene, robot, collision):
         plan_handover([np.eye(4)], f, robot, collision)
     with pytest.raises(InvalidInput):
         HandoverParams(eps_rad=0.0)
+
+
+def test_upright_rotations_stand_the_object_up_within_the_tolerance() -> None:
+    from skills.plan_handover.transforms import upright_rotations
+
+    rng = np.random.default_rng(0)
+    for z in ([1.0, 0.0, 0.0], [0.0, -1.0, 0.2], [0.0, 0.0, -1.0], [0.0, 0.0, 1.0]):
+        z_obj = np.asarray(z) / np.linalg.norm(z)
+        R = upright_rotations(rng, 50, z_obj, np.radians(20.0))
+        assert np.allclose(np.einsum("kab,kcb->kac", R, R), np.eye(3), atol=1e-9)  # rotations
+        tilt = np.degrees(np.arccos(np.clip((R @ z_obj)[:, 2], -1.0, 1.0)))
+        assert tilt.max() <= 20.0 + 1e-6
