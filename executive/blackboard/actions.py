@@ -76,13 +76,17 @@ def execute(ctx: SkillContext, trajectory: Any, cancel: threading.Event, what: s
 
 
 def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Event, what: str,
-                allowed: tuple[Any, ...] = ()) -> Failed | None:
+                allowed: tuple[Any, ...] = (), fix_start_rad: float = 0.0) -> Failed | None:
     """Plan a collision-free joint path from the measured state to ``goal``, time it, execute it.
 
     Args:
         goal: target positions of arm joints [rad]; both arms move synchronised when it names both.
         allowed: collision regions where the hands may touch (grasping).
+        fix_start_rad: when the start is in collision (a hand just let go of the object next to the
+            other hand), step out of it by at most this much first (the planner's start fix).
     """
+    import dataclasses
+
     from skills.motion.planner import PlannerParams, plan_motion
 
     kin = kinematics(ctx)
@@ -94,6 +98,8 @@ def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Eve
         return None
     groups = tuple(g for g in ("left_arm", "right_arm") if any(j in goal for j in ctx.robot.groups[g]))
     params = ctx.tree.skill_params("motion", PlannerParams)
+    if fix_start_rad > 0:
+        params = dataclasses.replace(params, fix_start_rad=fix_start_rad)
     result = plan_motion(kin.collision, start, q_goal, groups, params, allowed=allowed,
                          rng=np.random.default_rng(int(ctx.rng.integers(1 << 30))))
     if not result.found:

@@ -12,7 +12,7 @@ from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.grasp.inhand import HAND_LINKS, MIN_SEEN, depth_points_world, fingers_hold, surface_points_seen
 
-RETREAT_M = 0.10
+RETREAT_M = 0.15
 SEEN_TOL_M = 0.015  # after the in-hand correction the object's pose is known to about a centimetre
 
 
@@ -78,7 +78,7 @@ class Handover(SkillBehaviour):
         if failure:
             return failure
         home_left = {j: robot.home[j] for j in robot.groups["left_arm"]}
-        failure = actions.move_joints(ctx, home_left, cancel, "left arm home")
+        failure = actions.move_joints(ctx, home_left, cancel, "left arm home", fix_start_rad=0.2)
         if failure:
             return failure
         q_after = actions.measured_q(ctx)
