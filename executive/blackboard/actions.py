@@ -49,6 +49,20 @@ def set_obstacles(kin: Kinematics, points_world: np.ndarray | None) -> None:
         kin.points_key = key
 
 
+def translation(xyz: Any) -> np.ndarray:
+    """A pure translation (4, 4) by ``xyz`` (3,) [m] (right-multiply for an offset in a tool frame)."""
+    T = np.eye(4)
+    T[:3, 3] = np.asarray(xyz, dtype=float)
+    return T
+
+
+def object_box(registration: Any) -> tuple[np.ndarray, float]:
+    """Box centre (3,) of the registered mesh in its object frame and its bounding radius [m]."""
+    v = np.asarray(registration.mesh_in_object_frame().vertices)
+    center = 0.5 * (v.min(axis=0) + v.max(axis=0))
+    return center, float(np.linalg.norm(v - center, axis=1).max())
+
+
 def measured_q(ctx: SkillContext) -> dict[str, float]:
     """The robot's measured joint positions by name [rad]."""
     return ctx.client.joint_state().as_dict()

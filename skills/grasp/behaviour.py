@@ -27,12 +27,6 @@ def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndar
     return out
 
 
-def object_radius(registration: Any) -> float:
-    """Bounding-sphere radius of the registered mesh about its box centre [m]."""
-    v = np.asarray(registration.deformed_mesh.vertices)
-    return float(np.linalg.norm(v - 0.5 * (v.min(axis=0) + v.max(axis=0)), axis=1).max())
-
-
 class Prepare(SkillBehaviour):
     """Open both hands and bring both arms home (the start of every attempt)."""
 
@@ -105,7 +99,7 @@ class SupportiveGrasp(SkillBehaviour):
             return Failed("grasp_missed", f"the camera sees only {n_seen} points of the object where the gripper "
                           "should hold it", {"points": n_seen})
         executed = {"T_ee_object": T_ee_object, "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
-                    "points_seen": n_seen, "closure": hold.closure, "radius_m": object_radius(reg)}
+                    "points_seen": n_seen, "closure": hold.closure, "radius_m": actions.object_box(reg)[1]}
         return Done({keys.EXECUTED_GRASP: executed},
                     feedback=f"holding (closure {hold.closure:.2f}, {n_seen} points seen)")
 

@@ -16,11 +16,6 @@ RETREAT_M = 0.15
 SEEN_TOL_M = 0.015  # after the in-hand correction the object's pose is known to about a centimetre
 
 
-def _offset(xyz: Any) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, 3] = np.asarray(xyz, dtype=float)
-    return T
-
 
 class Handover(SkillBehaviour):
     """Execute the handover of the (refined) plan."""
@@ -42,7 +37,7 @@ class Handover(SkillBehaviour):
         # grasps (Algorithm 1 checked the object's points against the right arm at h*)
         kin.collision.set_held_object(None)
         q_full = kin.model.full_q(actions.measured_q(ctx))
-        T_pre = plan.f_star @ _offset(grasp.pregrasp_offset_m)
+        T_pre = plan.f_star @ actions.translation(grasp.pregrasp_offset_m)
         pre = kin.model.ik("right", T_pre, q_ref=plan.q_right, q_full=q_full)
         if not pre.found:
             return Failed("ik_failed", f"functional pregrasp at the handover: {pre.reason}")
@@ -73,7 +68,7 @@ class Handover(SkillBehaviour):
             return Failed("functional_grasp_missed", f"right hand closed on nothing: {hold.reason}",
                           {"closure": hold.closure})
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
-        failure = actions.move_linear(ctx, "left", plan.q_star @ _offset((0.0, 0.0, -RETREAT_M)), cancel,
+        failure = actions.move_linear(ctx, "left", plan.q_star @ actions.translation((0.0, 0.0, -RETREAT_M)), cancel,
                                       "left hand retreat")
         if failure:
             return failure

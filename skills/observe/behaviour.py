@@ -34,9 +34,8 @@ class Observe(SkillBehaviour):
         robot = ctx.robot
         kin = actions.kinematics(ctx)
         actions.set_obstacles(kin, None)
-        v = np.asarray(reg.mesh_in_object_frame().vertices)
-        center_object = np.append(0.5 * (v.min(axis=0) + v.max(axis=0)), 1.0)
-        kin.collision.set_held_object(float(executed["radius_m"]), (executed["T_ee_object"] @ center_object)[:3])
+        center_object, radius = actions.object_box(reg)
+        kin.collision.set_held_object(radius, (executed["T_ee_object"] @ np.append(center_object, 1.0))[:3])
         params = ctx.tree.skill_params("observe", ViewPoseParams)
         view = compute_view_pose(kin.collision, actions.measured_q(ctx), params, skip=inputs["view_index"],
                                  rng=np.random.default_rng(int(ctx.rng.integers(1 << 30))))

@@ -6,6 +6,7 @@ front of the geometric one, which stays as the fallback.
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 from typing import Any
 
@@ -33,8 +34,9 @@ def perceive_params(context: Any) -> PerceiveParams:
     """Perception parameters: the category's size range (lower bounds widened for a partial view)
     plus the tree config's overrides."""
     cat = context.category
-    return params_for_category(cat.name, cat.extent_min_m, cat.extent_max_m,
-                               seed=int(context.rng.integers(1 << 30)), **context.tree.skills.get("perceive", {}))
+    base = params_for_category(cat.name, cat.extent_min_m, cat.extent_max_m, seed=int(context.rng.integers(1 << 30)))
+    # overrides from the tree config are checked like every config key (unknown ones are rejected)
+    return context.tree.skill_params("perceive", PerceiveParams, **dataclasses.asdict(base))
 
 
 class Perceive(SkillBehaviour):

@@ -58,7 +58,7 @@ class DirectPlan(SkillBehaviour):
         actions.set_obstacles(kin, obs.points_world)
         q_now = kin.model.full_q(actions.measured_q(ctx))
         T_grasp = reg.T_world_palm_functional
-        T_pre = T_grasp @ _offset(ctx.category.grasp.pregrasp_offset_m)
+        T_pre = T_grasp @ actions.translation(ctx.category.grasp.pregrasp_offset_m)
         right = kin.model.group_indices("right")
         pre = kin.model.ik("right", T_pre, q_ref=q_now[right], q_full=q_now)
         if not pre.found:
@@ -77,8 +77,3 @@ class DirectPlan(SkillBehaviour):
                 return Failed("motion_plan_failed", f"direct functional {name} collides: {check.reason}")
         return Done({keys.DIRECT: {"q_pregrasp": pre.q, "q_grasp": grasp.q}}, feedback="direct grasp reachable")
 
-
-def _offset(xyz: np.ndarray) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, 3] = np.asarray(xyz, dtype=float)
-    return T

@@ -47,7 +47,7 @@ class Refine(SkillBehaviour):
         executed = {**executed, "T_ee_object": T_ee_object_actual}
         q_full = kin.model.full_q(actions.measured_q(ctx))
         ik = kin.model.ik("right", f_prime, q_ref=plan.q_right, q_full=q_full)
-        pre = kin.model.ik("right", f_prime @ _offset(ctx.category.grasp.pregrasp_offset_m), q_ref=ik.q,
+        pre = kin.model.ik("right", f_prime @ actions.translation(ctx.category.grasp.pregrasp_offset_m), q_ref=ik.q,
                            q_full=q_full) if ik.found else ik
         q_handover = kin.model.with_arm(kin.model.with_arm(q_full, "left", plan.q_left), "right", ik.q)
         # the right hand grasps the held object: check the arms against each other and the world only
@@ -82,11 +82,6 @@ class Refine(SkillBehaviour):
         return Done({keys.IN_HAND: result, keys.PLAN: _replace(replanned, grasp_index=plan.grasp_index),
                      keys.EXECUTED_GRASP: executed}, components, feedback=feedback + ", handover re-planned")
 
-
-def _offset(xyz: Any) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, 3] = np.asarray(xyz, dtype=float)
-    return T
 
 
 def _touch(T_world_palm: np.ndarray) -> tuple[Any, ...]:

@@ -1,0 +1,43 @@
+"""Tree config: YAML into frozen dataclasses; unknown keys are rejected with the valid ones."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from executive.config import Attempts, TreeConfig, load_tree_config
+from skills.errors import ConfigError
+from skills.perceive.params import PerceiveParams
+from skills.sample.params import SampleParams
+
+
+def test_the_shipped_config_loads() -> None:
+    cfg = load_tree_config()
+    assert cfg.attempts == Attempts(replan=2, perceive=3, planning=2, view=3)
+    assert cfg.tick_hz > 0 and cfg.n_cameras >= 1
+
+
+def test_unknown_top_level_key_names_the_valid_ones(tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text("tick_hz: 10\nticks_per_second: 5\n")
+    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['ticks_per_second'\]; valid keys: .*tick_hz"):
+        load_tree_config(path)
+
+
+def test_bad_attempt_bound_and_malformed_yaml(tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text("attempts: {perceive: 0}\n")
+    with pytest.raises(ConfigError, match="attempts.perceive must be >= 1"):
+        load_tree_config(path)
+    path.write_text("tick_hz: [1,\n")
+    with pytest.raises(ConfigError, match="malformed YAML"):
+        load_tree_config(path)
+
+
+def test_skill_overrides_are_checked_against_the_params_dataclass() -> None:
+    cfg = TreeConfig(skills={"sample": {"mu": 0.8}, "perceive": {"voxel_mm": 4}})
+    assert cfg.skill_params("sample", SampleParams, n_cameras=3).mu == 0.8
+    with pytest.raises(ConfigError, match=r"skills.perceive: unknown key\(s\) \['voxel_mm'\]"):
+        cfg.skill_params("perceive", PerceiveParams, category="spray_bottle", extent_min_m=(0.1, 0.05, 0.03),
+                         extent_max_m=(0.3, 0.12, 0.1))
