@@ -275,6 +275,9 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     box_lo, box_hi = np.asarray(params.box_min_world, float), np.asarray(params.box_max_world, float)
     q_right_ref = s.q_base[robot.group_indices("right")]
     for i, (T_q, T_pre) in enumerate(poses[: params.max_grasps]):
+        if np.linalg.norm(T_q[:3, 3] - T_f[:3, 3]) < params.min_hand_distance_m:
+            s.rejected["hands_too_close"] += 1
+            continue
         joints = _check_grasp(s, T_q, T_pre)
         if joints is None:
             continue

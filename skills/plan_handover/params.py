@@ -14,8 +14,8 @@ from skills.errors import InvalidInput
 
 HANDOVER_INFEASIBLE = "handover_infeasible"
 # why grasps (first four) and handover candidates (the rest) were rejected
-REJECT_KEYS = ("grasp_infeasible", "grasp_collision", "pregrasp_infeasible", "pregrasp_collision", "reach_left",
-               "reach_right", "ik_left", "ik_right", "collision")
+REJECT_KEYS = ("hands_too_close", "grasp_infeasible", "grasp_collision", "pregrasp_infeasible", "pregrasp_collision",
+               "reach_left", "reach_right", "ik_left", "ik_right", "collision")
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,9 @@ class HandoverParams:
         object_up_tolerance_deg: when set (and the object pose is given), T_j's rotation turns the
             object upright: its z axis ends within this angle of world z, any yaw (the functional
             grasp is made for an upright object); None samples rotations as the paper does.
+        min_hand_distance_m: supportive grasps whose centre lies closer than this to the functional
+            palm position are skipped: the object moves in the gripper when it closes, and a
+            supportive grasp next to the functional one then leaves no room for the right hand [m].
         seed: seed of the transform sampler and the IK seeds.
     """
 
@@ -65,9 +68,12 @@ class HandoverParams:
     local_translation_m: float = 0.05
     local_angle_rad: float = math.radians(30.0)
     object_up_tolerance_deg: float | None = None
+    min_hand_distance_m: float = 0.0
     seed: int = 0
 
     def __post_init__(self) -> None:
+        if not self.min_hand_distance_m >= 0.0:
+            raise InvalidInput(f"HandoverParams.min_hand_distance_m must be >= 0, got {self.min_hand_distance_m}")
         if self.object_up_tolerance_deg is not None and not 0.0 <= self.object_up_tolerance_deg <= 180.0:
             raise InvalidInput(f"HandoverParams.object_up_tolerance_deg must lie in [0, 180], "
                                f"got {self.object_up_tolerance_deg}")

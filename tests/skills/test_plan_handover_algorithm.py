@@ -163,3 +163,17 @@ def test_upright_rotations_stand_the_object_up_within_the_tolerance() -> None:
         assert np.allclose(np.einsum("kab,kcb->kac", R, R), np.eye(3), atol=1e-9)  # rotations
         tilt = np.degrees(np.arccos(np.clip((R @ z_obj)[:, 2], -1.0, 1.0)))
         assert tilt.max() <= 20.0 + 1e-6
+
+
+def test_supportive_grasps_next_to_the_functional_grasp_are_skipped(scene, robot, collision):
+    mesh, grasps, T_obj, f = scene
+    d = [float(np.linalg.norm(g.T_world_grasp[:3, 3] - f[:3, 3])) for g in grasps]
+    limit = float(np.median(d))
+    r = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0, min_hand_distance_m=limit),
+                      T_world_object=T_obj, object_points_world=mesh.vertices)
+    assert r.rejected["hands_too_close"] == sum(x < limit for x in d) > 0
+    if r.found:
+        assert np.linalg.norm(grasps[r.grasp_index].T_world_grasp[:3, 3] - f[:3, 3]) >= limit
+    everything = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0, min_hand_distance_m=10.0),
+                               T_world_object=T_obj)
+    assert not everything.found and everything.rejected == {"hands_too_close": len(grasps)}
