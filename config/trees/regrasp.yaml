@@ -11,7 +11,5 @@ n_cameras: 1                  # virtual top cameras of the first grasp sampling
 n_cameras_step: 2             # added per planning retry
 direct: true                  # try the direct functional grasp from the table first
 skills:                       # per-skill parameter overrides: {skill: {param: value}}
-  plan_handover:
-    min_hand_distance_m: 0.10   # keep the supportive grasp clear of where the right hand will go
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate

@@ -18,7 +18,7 @@ from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.grasp.inhand import HAND_LINKS, MIN_SEEN, depth_points_world, fingers_hold, surface_points_seen
 
 LIFT_M = 0.12
-LIFT_SEEN_TOL_M = 0.025  # the object may have moved in the grasp (refine measures it later)
+LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
 
 
 def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndarray:

@@ -68,13 +68,17 @@ class Handover(SkillBehaviour):
             return Failed("functional_grasp_missed", f"right hand closed on nothing: {hold.reason}",
                           {"closure": hold.closure})
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
-        failure = actions.move_linear(ctx, "left", plan.q_star @ actions.translation((0.0, 0.0, -RETREAT_M)), cancel,
+        # back the open gripper out along its approach axis; if it jams (a finger caught on the object or
+        # the right hand), the right hand holds the object already: go home from wherever it stopped
+        retreat = actions.move_linear(ctx, "left", plan.q_star @ actions.translation((0.0, 0.0, -RETREAT_M)), cancel,
                                       "left hand retreat")
-        if failure:
-            return failure
+        if retreat is not None and retreat.cause not in ("motion_execution_failed", "ik_failed"):
+            return retreat
         home_left = {j: robot.home[j] for j in robot.groups["left_arm"]}
         failure = actions.move_joints(ctx, home_left, cancel, "left arm home", fix_start_rad=0.2)
         if failure:
+            if retreat is not None:
+                return Failed(failure.cause, f"{retreat.message}; then {failure.message}", failure.evidence)
             return failure
         q_after = actions.measured_q(ctx)
         after = fingers_hold(q_after, grasp.open_map(), grasp.closed_map())
