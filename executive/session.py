@@ -83,7 +83,6 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
     """Connect to the driver, run the task tree to its end, and return the run result dict."""
     from drivers.client import RobotClient
     from drivers.errors import DriverError
-    from skills.kinematics.model import RobotModel
     from skills.objects.category import load_category
     from trees.regrasp import create_regrasp_tree
 
@@ -102,27 +101,30 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
         result = run_result(Status.FAILURE, record, {}, {}, None, {"wall_s": round(time.perf_counter() - t0, 3)})
         progress.finish(result)
         return result
-    with ThreadPoolExecutor(max_workers=tree_cfg.workers, thread_name_prefix="skill") as pool, client:
-        client.declare_executive_alive()
-        context = SkillContext(client=client, pool=pool, robot=robot, category=category,
-                               model=RobotModel.from_config(robot), tree=tree_cfg,
-                               rng=np.random.default_rng(options.seed), injector=options.injector,
-                               recorder=recorder)
-        root = create_regrasp_tree(tree_cfg)
-        hooks = [progress.on_tick]
-        if recorder is not None:
-            hooks.append(recorder.on_tick)
-        hooks.extend(options.extra.get("hooks", []))
-        runner = Runner(root, context, tree_cfg, on_tick=hooks)
-        runner.setup()
-        client.add_lost_callback(lambda: runner.request_halt(
-            FailureRecord("driver_lost", "guard", 1, "driver liveliness token lost")))
-        outcome = runner.run()
-        if options.evaluate and client.driver_alive:
-            try:
-                evaluation = client.evaluate()
-            except DriverError:
-                evaluation = None
+    try:
+        with ThreadPoolExecutor(max_workers=tree_cfg.workers, thread_name_prefix="skill") as pool:
+            client.declare_executive_alive()
+            context = SkillContext(client=client, pool=pool, robot=robot, category=category, tree=tree_cfg,
+                                   rng=np.random.default_rng(options.seed), injector=options.injector,
+                                   recorder=recorder)
+            root = create_regrasp_tree(tree_cfg)
+            hooks = [progress.on_tick]
+            if recorder is not None:
+                hooks.append(recorder.on_tick)
+            hooks.extend(options.extra.get("hooks", []))
+            runner = Runner(root, context, tree_cfg, on_tick=hooks)
+            runner.setup()
+            client.add_lost_callback(lambda: runner.request_halt(
+                FailureRecord("driver_lost", "guard", 1, "driver liveliness token lost")))
+            outcome = runner.run()
+            if options.evaluate and client.driver_alive:
+                try:
+                    evaluation = client.evaluate()
+                except DriverError:
+                    evaluation = None
+    finally:
+        client.close()  # opened above: release the executive token and the session
+
     metrics: dict[str, Any] = {"wall_s": round(time.perf_counter() - t0, 3), "ticks": outcome.ticks,
                                "coverage": outcome.coverage,
                                "failures": [f.to_json() for f in outcome.failures]}

@@ -42,14 +42,6 @@ PERCEPTION_CAUSES = ("perception_no_object", "perception_low_confidence", "regis
 PLANNING_CAUSES = ("no_supportive_grasp", "handover_infeasible")
 REPLAN_CAUSES = ("grasp_missed", "object_dropped")
 VIEW_CAUSES = ("refinement_failed",)
-# retry branches and the causes that take them (for the coverage report of bench faults)
-BRANCHES = {
-    "ReplanOnMiss": REPLAN_CAUSES,
-    "Recapture": PERCEPTION_CAUSES,
-    "MoreCameras": PLANNING_CAUSES,
-    "OtherViewPose": VIEW_CAUSES,
-    "Direct->Handover": ("ik_failed", "motion_plan_failed"),
-}
 
 
 def default_leaves() -> dict[str, LeafFactory]:

@@ -68,6 +68,13 @@ def measured_q(ctx: SkillContext) -> dict[str, float]:
     return ctx.client.joint_state().as_dict()
 
 
+def start_state(ctx: SkillContext) -> dict[str, float]:
+    """The measured joint positions projected into the position limits [rad]: after contact a joint
+    may sit a hair outside its limit, and a motion planned from there would be refused."""
+    limits = ctx.robot.limits
+    return {j: min(max(v, limits[j].lower), limits[j].upper) if j in limits else v for j, v in measured_q(ctx).items()}
+
+
 def arm_goal(ctx: SkillContext, arm: str, q_arm: np.ndarray) -> dict[str, float]:
     names = ctx.robot.groups[f"{arm}_arm"]
     return {n: float(v) for n, v in zip(names, q_arm, strict=True)}
@@ -104,9 +111,7 @@ def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Eve
     from skills.motion.planner import PlannerParams, plan_motion
 
     kin = kinematics(ctx)
-    # the measured state may sit a hair outside a limit after contact: plan from its projection
-    start = {j: min(max(v, ctx.robot.limits[j].lower), ctx.robot.limits[j].upper) if j in ctx.robot.limits else v
-             for j, v in measured_q(ctx).items()}
+    start = start_state(ctx)
     q_goal = {**start, **goal}
     if max(abs(goal[j] - start[j]) for j in goal) < 1e-3:
         return None
@@ -145,7 +150,7 @@ def move_linear(ctx: SkillContext, arm: str, T_world_goal: np.ndarray, cancel: t
     from skills.motion.cartesian import linear_approach
 
     kin = kinematics(ctx)
-    start = measured_q(ctx)
+    start = start_state(ctx)
     result = linear_approach(kin.model, arm, start, T_world_goal, steps=steps, frame=frame,
                              collision=kin.collision if check_collisions else None, allowed=allowed)
     if not result.found:

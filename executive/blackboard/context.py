@@ -21,12 +21,14 @@ class SkillFaults(Protocol):
 class SkillContext:
     """Shared, long-lived resources of one tree run.
 
+    The robot and collision models are per worker thread (``executive.blackboard.actions.kinematics``):
+    pinocchio's Data is not thread-safe.
+
     Attributes:
         client: drivers.client.RobotClient connected to the driver (None in offline tests).
         pool: worker pool running the skills' heavy work off the tick thread.
         robot: skills.kinematics.robot_config.RobotConfig.
         category: skills.objects.category.CategoryConfig of the object category.
-        model: skills.kinematics.model.RobotModel (pinocchio, from the URDF).
         tree: executive.config.TreeConfig (skill parameters, attempt bounds).
         rng: the run's seeded generator (DESIGN.md §3).
         injector: fault injection hooks, or None.
@@ -37,7 +39,6 @@ class SkillContext:
     pool: Executor
     robot: Any
     category: Any
-    model: Any
     tree: Any
     rng: np.random.Generator
     injector: SkillFaults | None = None
