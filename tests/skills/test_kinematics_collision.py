@@ -6,16 +6,12 @@ import time
 
 import numpy as np
 import pytest
+from problems import CFG, MODEL, left_arm_at, tool_down
 
 from skills.errors import InvalidInput
 from skills.kinematics.collision import AllowedContact, CollisionModel, CollisionParams
 from skills.kinematics.distance_field import DistanceField, GridSpec
-from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 from skills.kinematics.spheres import primitive_spheres
-
-CFG = load_robot_config()
-MODEL = RobotModel.from_config(CFG)
 
 
 @pytest.fixture(scope="module")
@@ -23,18 +19,6 @@ def cm() -> CollisionModel:
     return CollisionModel(MODEL)
 
 
-def _down(p: list[float]) -> np.ndarray:
-    """Tool pose at p with its approach axis (z) pointing down."""
-    T = np.eye(4)
-    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
-    T[:3, 3] = p
-    return T
-
-
-def _left_at(p: list[float]) -> np.ndarray:
-    r = MODEL.ik("left", _down(p))
-    assert r.found, r.reason
-    return MODEL.with_arm(MODEL.home, "left", r.q)
 
 
 def _free_ik(cm: CollisionModel, arm: str, T: np.ndarray, q_base: np.ndarray) -> np.ndarray:
@@ -87,15 +71,15 @@ def test_home_is_free(cm: CollisionModel) -> None:
 
 
 def test_gripper_below_the_table_top_collides(cm: CollisionModel) -> None:
-    res = cm.check(_left_at([0.55, 0.2, 0.70]))  # table top at 0.75 m
+    res = cm.check(left_arm_at([0.55, 0.2, 0.70]))  # table top at 0.75 m
     assert not res.free and res.reason.startswith("world: left_")
     assert res.min_distance_m < 0
-    assert cm.check(_left_at([0.55, 0.2, 0.95])).free
+    assert cm.check(left_arm_at([0.55, 0.2, 0.95])).free
 
 
 def test_observed_points_collide_unless_the_hand_may_touch_them() -> None:
     cm = CollisionModel(MODEL, params=CollisionParams(grid=GridSpec((0.2, -0.4, 0.7), (0.9, 0.6, 1.2), 0.01)))
-    q = _left_at([0.55, 0.2, 0.90])
+    q = left_arm_at([0.55, 0.2, 0.90])
     assert cm.check(q).free
     T_ee = MODEL.fk(q, "left_ee")
     p_ee = T_ee[:3, 3]
@@ -111,7 +95,7 @@ def test_observed_points_collide_unless_the_hand_may_touch_them() -> None:
 
 def test_both_hands_at_one_point_is_a_self_collision(cm: CollisionModel) -> None:
     p = [0.45, 0.0, 1.0]
-    rl = MODEL.ik("left", _down(p))
+    rl = MODEL.ik("left", tool_down(p))
     T_r = np.eye(4)
     T_r[:3, :3] = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
     T_r[:3, 3] = p
@@ -125,7 +109,7 @@ def test_both_hands_at_one_point_is_a_self_collision(cm: CollisionModel) -> None
 
 def test_held_object_sphere_collides_with_the_other_hand() -> None:
     cm = CollisionModel(MODEL, params=CollisionParams(table_in_field=False))
-    q_l = _left_at([0.45, 0.1, 1.0])
+    q_l = left_arm_at([0.45, 0.1, 1.0])
     p_obj = MODEL.fk(q_l, "left_ee")[:3, 3]
     T_r = np.eye(4)
     T_r[:3, :3] = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])  # palm normal +y, fingers +x
@@ -153,9 +137,9 @@ def test_thousands_of_checks_per_second(cm: CollisionModel) -> None:
 
 
 def test_allowed_hand_may_rest_on_the_table_but_not_sink_into_it(cm: CollisionModel) -> None:
-    z = next(z for z in np.arange(0.85, 0.70, -0.005) if not cm.check(_left_at([0.55, 0.2, float(z)])).free)
-    q = _left_at([0.55, 0.2, float(z)])
+    z = next(z for z in np.arange(0.85, 0.70, -0.005) if not cm.check(left_arm_at([0.55, 0.2, float(z)])).free)
+    q = left_arm_at([0.55, 0.2, float(z)])
     assert cm.check(q).reason.startswith("world: left_")
     allow = AllowedContact("left_hand", (0.55, 0.2, float(z)), 0.2)
     assert cm.check(q, [allow]).free  # touching within the margin is allowed
-    assert not cm.check(_left_at([0.55, 0.2, 0.70]), [allow]).free  # 5 cm into the table is not
+    assert not cm.check(left_arm_at([0.55, 0.2, 0.70]), [allow]).free  # 5 cm into the table is not

@@ -4,31 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from problems import MODEL, left_arm_at, tool_down
 
 from skills.kinematics.collision import CollisionModel, CollisionParams
 from skills.kinematics.distance_field import GridSpec
-from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 from skills.motion.cartesian import linear_approach
 from skills.motion.planner import PlannerParams, plan_motion
 from skills.motion.resolution import joint_resolution
 
-CFG = load_robot_config()
-MODEL = RobotModel.from_config(CFG)
 GRID = GridSpec((0.2, -0.5, 0.7), (0.9, 0.7, 1.3), 0.01)
 
 
-def _down(p: list[float]) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
-    T[:3, 3] = p
-    return T
-
-
-def _left_at(p: list[float]) -> np.ndarray:
-    r = MODEL.ik("left", _down(p))
-    assert r.found, r.reason
-    return MODEL.with_arm(MODEL.home, "left", r.q)
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +48,7 @@ def _dense_check(cm: CollisionModel, q_base: np.ndarray, idx: np.ndarray, path: 
 
 @pytest.mark.slow
 def test_path_around_an_obstacle_is_free_at_1cm(post_world: CollisionModel) -> None:
-    qa, qb = _left_at([0.55, 0.40, 0.95]), _left_at([0.55, -0.05, 0.95])
+    qa, qb = left_arm_at([0.55, 0.40, 0.95]), left_arm_at([0.55, -0.05, 0.95])
     assert post_world.is_free(qa) and post_world.is_free(qb)
     res = plan_motion(post_world, qa, qb, ("left_arm",), params=PlannerParams(timeout_s=5.0),
                       rng=np.random.default_rng(0))
@@ -78,22 +64,22 @@ def test_path_around_an_obstacle_is_free_at_1cm(post_world: CollisionModel) -> N
 
 def test_straight_segment_is_used_when_free() -> None:
     cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
-    qa, qb = _left_at([0.55, 0.30, 0.95]), _left_at([0.55, 0.20, 1.00])
+    qa, qb = left_arm_at([0.55, 0.30, 0.95]), left_arm_at([0.55, 0.20, 1.00])
     res = plan_motion(cm, qa, qb, ("left",))
     assert res.found and res.method == "straight" and res.path.shape == (2, 7)
     assert res.resolution_rad == pytest.approx(joint_resolution(cm, ["left"], 0.01))
 
 
 def test_goal_in_collision_is_a_reason_not_an_exception(post_world: CollisionModel) -> None:
-    qa = _left_at([0.55, 0.40, 0.95])
-    res = plan_motion(post_world, qa, _left_at([0.55, 0.2, 0.70]), ("left_arm",))
+    qa = left_arm_at([0.55, 0.40, 0.95])
+    res = plan_motion(post_world, qa, left_arm_at([0.55, 0.2, 0.70]), ("left_arm",))
     assert not res.found and res.reason.startswith("goal in collision")
 
 
 def test_two_arm_plan_over_14_joints() -> None:
     cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
-    qa = _left_at([0.55, 0.30, 0.95])
-    rr = MODEL.ik("right", _down([0.55, -0.30, 0.95]))
+    qa = left_arm_at([0.55, 0.30, 0.95])
+    rr = MODEL.ik("right", tool_down([0.55, -0.30, 0.95]))
     assert rr.found
     qg = MODEL.with_arm(qa, "right", rr.q)
     res = plan_motion(cm, MODEL.home, qg, ("left_arm", "right_arm"),
@@ -104,22 +90,22 @@ def test_two_arm_plan_over_14_joints() -> None:
 
 def test_linear_approach_follows_a_straight_line() -> None:
     cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
-    q0 = _left_at([0.55, 0.25, 1.00])
-    T_goal = _down([0.55, 0.25, 0.85])
+    q0 = left_arm_at([0.55, 0.25, 1.00])
+    T_goal = tool_down([0.55, 0.25, 0.85])
     res = linear_approach(MODEL, "left", q0, T_goal, steps=10, collision=cm)
     assert res.found, res.reason
     assert res.path.shape == (11, 7)
     for k, q in enumerate(res.path):
         p = MODEL.fk(MODEL.with_arm(q0, "left", q), "left_ee")[:3, 3]
         np.testing.assert_allclose(p, [0.55, 0.25, 1.00 - 0.015 * k], atol=1e-3)
-    res = linear_approach(MODEL, "left", q0, _down([0.55, 0.25, 0.70]), steps=10, collision=cm)
+    res = linear_approach(MODEL, "left", q0, tool_down([0.55, 0.25, 0.70]), steps=10, collision=cm)
     assert not res.found and "world" in res.reason  # the last steps go into the table
 
 
 def test_a_start_touching_the_table_can_be_fixed() -> None:
     cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
-    z = next(z for z in np.arange(0.85, 0.70, -0.002) if not cm.is_free(_left_at([0.55, 0.2, float(z)])))
-    q_touch, q_up = _left_at([0.55, 0.2, float(z)]), _left_at([0.55, 0.2, 1.0])
+    z = next(z for z in np.arange(0.85, 0.70, -0.002) if not cm.is_free(left_arm_at([0.55, 0.2, float(z)])))
+    q_touch, q_up = left_arm_at([0.55, 0.2, float(z)]), left_arm_at([0.55, 0.2, 1.0])
     strict = plan_motion(cm, q_touch, q_up, ("left_arm",))
     assert not strict.found and strict.reason.startswith("start in collision")
     fixed = plan_motion(cm, q_touch, q_up, ("left_arm",), params=PlannerParams(fix_start_rad=0.05))
