@@ -60,16 +60,15 @@ def write_summary(path: str | Path) -> Path:
         p = observation.points_world[::3]
         ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=1, c="red")
     mesh = getattr(registration, "deformed_mesh", None)
-    if mesh is not None:
-        v = np.asarray(mesh.vertices)[::3]
-        ax.scatter(v[:, 0], v[:, 1], v[:, 2], s=1, c="blue", alpha=0.3)
+    surface = np.asarray(mesh.sample(1500)) if mesh is not None else np.zeros((0, 3))
+    if len(surface):
+        ax.scatter(surface[:, 0], surface[:, 1], surface[:, 2], s=1, c="blue", alpha=0.5)
     ax = fig.add_subplot(2, 2, 3, projection="3d")
     ax.set_title("supportive grasp candidates")
-    if mesh is not None:
-        v = np.asarray(mesh.vertices)[::4]
-        ax.scatter(v[:, 0], v[:, 1], v[:, 2], s=1, c="grey", alpha=0.3)
+    if len(surface):
+        ax.scatter(surface[:, 0], surface[:, 1], surface[:, 2], s=1, c="grey", alpha=0.3)
     for g in getattr(grasps, "grasps", ())[:40]:
-        T = getattr(g, "T_world_ee", None)
+        T = getattr(g, "T_world_grasp", None)
         if T is not None:
             _axes(ax, T, 0.03)
     ax = fig.add_subplot(2, 2, 4, projection="3d")
