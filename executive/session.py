@@ -128,6 +128,8 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
     metrics: dict[str, Any] = {"wall_s": round(time.perf_counter() - t0, 3), "ticks": outcome.ticks,
                                "coverage": outcome.coverage,
                                "failures": [f.to_json() for f in outcome.failures]}
+    if options.injector is not None:
+        metrics["injected"] = list(options.injector.log)
     if evaluation is not None:
         metrics["evaluation"] = evaluation
     result = run_result(outcome.status, outcome.failure, outcome.stages, outcome.components, evaluation, metrics)

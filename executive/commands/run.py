@@ -19,8 +19,8 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags shared by ``run`` and ``demo``."""
     parser.add_argument("--tree", default="regrasp", help="task tree to run (default regrasp)")
     parser.add_argument("--category", default="spray_bottle", help=f"object category ({', '.join(CATEGORIES)})")
-    parser.add_argument("--inject", action="append", default=[], metavar="FAULT",
-                        help="inject a fault NAME[@stage][:probability] (repeatable)")
+    parser.add_argument("--inject", action="extend", nargs="+", default=[], metavar="FAULT",
+                        help="inject faults NAME[@stage][:probability] (several, or the flag repeated)")
     parser.add_argument("--record-dir", default="runs", help="parent folder of the run record ('' for none)")
     parser.add_argument("--quiet", action="store_true", help="no progress on the terminal")
 
