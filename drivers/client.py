@@ -141,6 +141,13 @@ class RobotClient:
             except Exception as e:  # e.g. "close operation timed out" with a frozen driver
                 log.warning("closing the zenoh session failed: %s", e)
 
+    @property
+    def session(self) -> zenoh.Session:
+        """The open zenoh session (for the executive's own publishers, e.g. ``bt/snapshot``)."""
+        if self._session is None:
+            raise DriverLost(f"the client of {self.connect} is closed")
+        return self._session
+
     # --- liveliness --------------------------------------------------------------------------
     @property
     def driver_alive(self) -> bool:

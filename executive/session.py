@@ -112,11 +112,23 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
             if recorder is not None:
                 hooks.append(recorder.on_tick)
             hooks.extend(options.extra.get("hooks", []))
+            from executive.monitor import TreePublisher
+
+            try:
+                publisher: TreePublisher | None = TreePublisher(client.session, client.keys.bt_snapshot,
+                                                                client.keys.bt_events)
+            except Exception as e:  # monitoring is a convenience: the task runs without it
+                progress.console.print(f"[yellow]remote monitoring off: {e}[/yellow]")
+                publisher = None
+            if publisher is not None:
+                hooks.append(publisher.on_tick)
             runner = Runner(root, context, tree_cfg, on_tick=hooks)
             runner.setup()
             client.add_lost_callback(lambda: runner.request_halt(
                 FailureRecord("driver_lost", "guard", 1, "driver liveliness token lost")))
             outcome = runner.run()
+            if publisher is not None:
+                publisher.close()
             if options.evaluate and client.driver_alive:
                 try:
                     evaluation = client.evaluate()

@@ -11,7 +11,7 @@ Retry and fallback branches are chosen by failure cause (DESIGN.md §6)::
           │               register
           └─ Selector "Strategy"
              ├─ Sequence "Direct": direct_plan, direct_execute      (when enabled)
-             └─ Sequence "Handover"
+             └─ Sequence "ViaHandover"
                 ├─ RetryOnCause "MoreCameras"     no_supportive_grasp, handover_infeasible
                 │  └─ Sequence: sample, plan_handover
                 ├─ grasp
@@ -113,7 +113,7 @@ def create_regrasp_tree(cfg: TreeConfig, leaves: Mapping[str, LeafFactory] | Non
                             PLANNING_CAUSES, a.planning, on_retry=_more_cameras(cfg.n_cameras_step))
     view = RetryOnCause("OtherViewPose", _seq("ObserveRefine", leaf("observe"), leaf("refine")),
                         VIEW_CAUSES, a.view, on_retry=_next_view)
-    handover = _seq("Handover", planning, leaf("grasp"), view, leaf("handover"))
+    handover = _seq("ViaHandover", planning, leaf("grasp"), view, leaf("handover"))
     strategies: list[py_trees.behaviour.Behaviour] = []
     if cfg.direct:
         strategies.append(_seq("Direct", leaf("direct_plan"), leaf("direct_execute")))
