@@ -56,6 +56,15 @@ def _set_lease(conf: zenoh.Config, lease_ms: int | None) -> None:
         _set(conf, "transport/link/tx/lease", int(lease_ms))
 
 
+def _loopback_only(conf: zenoh.Config, shm: bool, lease_ms: int | None) -> zenoh.Config:
+    """Settings every regrasp session shares: no scouting, the SHM switch, the lease."""
+    _set(conf, "scouting/multicast/enabled", False)
+    _set(conf, "scouting/gossip/enabled", False)
+    _set(conf, "transport/shared_memory/enabled", bool(shm))
+    _set_lease(conf, lease_ms)
+    return conf
+
+
 def router_config(endpoint: str, path: Path | None = None, lease_ms: int | None = None,
                   shm: bool = True) -> zenoh.Config:
     """Router config listening on ``endpoint`` only (e.g. ``loopback(port)``)."""
@@ -63,11 +72,7 @@ def router_config(endpoint: str, path: Path | None = None, lease_ms: int | None 
     _set(conf, "mode", "router")
     _set(conf, "listen/endpoints", [_check_endpoint(endpoint)])
     _set(conf, "connect/endpoints", [])
-    _set(conf, "scouting/multicast/enabled", False)
-    _set(conf, "scouting/gossip/enabled", False)
-    _set(conf, "transport/shared_memory/enabled", bool(shm))
-    _set_lease(conf, lease_ms)
-    return conf
+    return _loopback_only(conf, shm, lease_ms)
 
 
 def client_config(endpoint: str, path: Path | None = None, lease_ms: int | None = None,
@@ -77,11 +82,7 @@ def client_config(endpoint: str, path: Path | None = None, lease_ms: int | None 
     _set(conf, "mode", "client")
     _set(conf, "connect/endpoints", [_check_endpoint(endpoint)])
     _set(conf, "listen/endpoints", [])
-    _set(conf, "scouting/multicast/enabled", False)
-    _set(conf, "scouting/gossip/enabled", False)
-    _set(conf, "transport/shared_memory/enabled", bool(shm))
-    _set_lease(conf, lease_ms)
-    return conf
+    return _loopback_only(conf, shm, lease_ms)
 
 
 def open_session(conf: zenoh.Config, what: str) -> zenoh.Session:

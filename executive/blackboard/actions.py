@@ -56,6 +56,26 @@ def translation(xyz: Any) -> np.ndarray:
     return T
 
 
+def transform_points(T: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(N, 3) points moved by the pose ``T`` (4, 4): ``R p + t``."""
+    return np.asarray(points) @ T[:3, :3].T + T[:3, 3]
+
+
+def object_seen_in_hand(ctx: SkillContext, q: dict[str, float], side: str, frame: Any, registration: Any,
+                        T_world_object: np.ndarray, tol_m: float, min_z_world: float = -np.inf) -> int:
+    """Depth points of ``frame`` on the registered surface placed at ``T_world_object``, not counting
+    the neighbourhood of ``side``'s hand links at ``q`` (the fingers touch the surface) nor points
+    at or below ``min_z_world`` [m]."""
+    from skills.grasp.inhand import HAND_LINKS, depth_points_world, surface_points_seen
+
+    kin = kinematics(ctx)
+    surface = transform_points(T_world_object, registration.mesh_in_object_frame().vertices)
+    hand = np.array([kin.model.fk(q, link)[:3, 3] for link in HAND_LINKS[side]])
+    cloud = depth_points_world(frame.depth, frame.K, frame.T_world_camera)
+    cloud = cloud[cloud[:, 2] > min_z_world]
+    return surface_points_seen(cloud, surface, tol_m, hand, 0.03)
+
+
 def object_box(registration: Any) -> tuple[np.ndarray, float]:
     """Box centre (3,) of the registered mesh in its object frame and its bounding radius [m]."""
     v = np.asarray(registration.mesh_in_object_frame().vertices)

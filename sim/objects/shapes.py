@@ -11,6 +11,17 @@ import numpy as np
 import trimesh
 
 
+def _ring_band_faces(m: int, n_seg: int) -> list[list[int]]:
+    """Triangles joining ``m`` consecutive rings of ``n_seg`` vertices each (ring i at i * n_seg)."""
+    faces: list[list[int]] = []
+    for i in range(m - 1):
+        for j in range(n_seg):
+            a, b = i * n_seg + j, i * n_seg + (j + 1) % n_seg
+            c, d = a + n_seg, b + n_seg
+            faces += [[a, b, d], [a, d, c]]
+    return faces
+
+
 def superellipse(n: int, rx: float, ry: float, exponent: float) -> np.ndarray:
     """Points of a superellipse ``|x/rx|^e + |y/ry|^e = 1``, counter-clockwise.
 
@@ -55,12 +66,7 @@ def loft(zs: np.ndarray, rxs: np.ndarray, rys: np.ndarray, exponent: float, n_se
         rings.append(ring)
     vertices = np.vstack(rings + [[[offsets[0], 0.0, zs[0]]], [[offsets[-1], 0.0, zs[-1]]]])
     bottom, top = m * n_seg, m * n_seg + 1
-    faces = []
-    for i in range(m - 1):
-        for j in range(n_seg):
-            a, b = i * n_seg + j, i * n_seg + (j + 1) % n_seg
-            c, d = a + n_seg, b + n_seg
-            faces += [[a, b, d], [a, d, c]]
+    faces = _ring_band_faces(m, n_seg)
     for j in range(n_seg):
         faces.append([bottom, (j + 1) % n_seg, j])
         last = (m - 1) * n_seg
@@ -96,12 +102,7 @@ def tube(path: np.ndarray, radii: np.ndarray, n_seg: int = 16) -> trimesh.Trimes
     m = len(path)
     vertices = np.vstack(rings + [path[:1], path[-1:]])
     start, end = m * n_seg, m * n_seg + 1
-    faces = []
-    for i in range(m - 1):
-        for j in range(n_seg):
-            a, b = i * n_seg + j, i * n_seg + (j + 1) % n_seg
-            c, d = a + n_seg, b + n_seg
-            faces += [[a, b, d], [a, d, c]]
+    faces = _ring_band_faces(m, n_seg)
     last = (m - 1) * n_seg
     for j in range(n_seg):
         faces.append([start, (j + 1) % n_seg, j])

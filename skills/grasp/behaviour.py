@@ -15,7 +15,7 @@ import numpy as np
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.grasp.inhand import HAND_LINKS, MIN_SEEN, depth_points_world, fingers_hold, surface_points_seen
+from skills.grasp.inhand import MIN_SEEN, fingers_hold
 
 LIFT_M = 0.12
 LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
@@ -89,12 +89,9 @@ class SupportiveGrasp(SkillBehaviour):
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
             ctx.recorder.save_image(f"lifted_{self.attempt():02d}", frame.rgb, frame.depth)
-        T_world_object = T_world_ee @ T_ee_object
-        surface = np.asarray(reg.mesh_in_object_frame().vertices) @ T_world_object[:3, :3].T + T_world_object[:3, 3]
-        hand = np.array([kin.model.fk(after, link)[:3, 3] for link in HAND_LINKS["left"]])
-        cloud = depth_points_world(frame.depth, frame.K, frame.T_world_camera)
-        cloud = cloud[cloud[:, 2] > robot.table.top_z + 0.02]  # the table under the lifted object does not count
-        n_seen = surface_points_seen(cloud, surface, LIFT_SEEN_TOL_M, hand, 0.03)
+        # the table under the lifted object does not count
+        n_seen = actions.object_seen_in_hand(ctx, after, "left", frame, reg, T_world_ee @ T_ee_object,
+                                             LIFT_SEEN_TOL_M, min_z_world=robot.table.top_z + 0.02)
         if n_seen < MIN_SEEN:
             return Failed("grasp_missed", f"the camera sees only {n_seen} points of the object where the gripper "
                           "should hold it", {"points": n_seen})

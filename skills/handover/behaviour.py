@@ -10,7 +10,7 @@ import numpy as np
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.grasp.inhand import HAND_LINKS, MIN_SEEN, depth_points_world, fingers_hold, surface_points_seen
+from skills.grasp.inhand import MIN_SEEN, fingers_hold
 
 RETREAT_M = 0.15
 SEEN_TOL_M = 0.015  # after the in-hand correction the object's pose is known to about a centimetre
@@ -87,14 +87,11 @@ class Handover(SkillBehaviour):
         # fingers hold their stall position even when the object slipped out: look for it in the hand
         T_world_palm = kin.model.fk(q_after, robot.frames["right_palm_center"])
         T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
-        T_world_object = T_world_palm @ np.linalg.inv(T_object_palm)
-        surface = np.asarray(reg.mesh_in_object_frame().vertices) @ T_world_object[:3, :3].T + T_world_object[:3, 3]
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
             ctx.recorder.save_image("handover_done", frame.rgb, frame.depth)
-        hand = np.array([kin.model.fk(q_after, link)[:3, 3] for link in HAND_LINKS["right"]])
-        n_seen = surface_points_seen(depth_points_world(frame.depth, frame.K, frame.T_world_camera), surface,
-                                     SEEN_TOL_M, hand, 0.03)
+        n_seen = actions.object_seen_in_hand(ctx, q_after, "right", frame, reg,
+                                             T_world_palm @ np.linalg.inv(T_object_palm), SEEN_TOL_M)
         if n_seen < MIN_SEEN:
             return Failed("functional_grasp_missed",
                           f"the camera sees only {n_seen} points of the object where the right hand should hold it",

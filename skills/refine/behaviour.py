@@ -69,7 +69,7 @@ class Refine(SkillBehaviour):
             return Done({keys.IN_HAND: result, keys.PLAN: new_plan, keys.EXECUTED_GRASP: executed}, components,
                         feedback=feedback + ", plan still feasible")
         hp = ctx.tree.skill_params("plan_handover", HandoverParams, seed=int(ctx.rng.integers(1 << 30)))
-        points_star = _transform(T_world_object_star, np.asarray(reg.mesh_in_object_frame().vertices))
+        points_star = actions.transform_points(T_world_object_star, reg.mesh_in_object_frame().vertices)
         replanned = replan_from_grasp(plan.q_star, f_prime, kin.model, kin.collision, hp,
                                       T_world_object=T_world_object_star, object_points_world=points_star,
                                       q_base=q_full,
@@ -89,10 +89,6 @@ def _touch(T_world_palm: np.ndarray) -> tuple[Any, ...]:
 
     p = (float(T_world_palm[0, 3]), float(T_world_palm[1, 3]), float(T_world_palm[2, 3]))
     return (AllowedContact("right_hand", p, 0.12), AllowedContact("left_hand", p, 0.25))
-
-
-def _transform(T: np.ndarray, points: np.ndarray) -> np.ndarray:
-    return points @ T[:3, :3].T + T[:3, 3]
 
 
 def _replace(plan: Any, **changes: Any) -> Any:
