@@ -15,12 +15,13 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import zenoh
 
 from drivers import codec
+from drivers.access import Credentials
 from drivers.codec_camera import decode_camera_info, decode_image, decode_transform
 from drivers.errors import (
     ESTOP_PREFIX,
@@ -37,6 +38,7 @@ from drivers.zconfig import DEFAULT_PORT, client_config, loopback, open_session
 from skills.kinematics.robot_config import RobotConfig
 
 log = logging.getLogger(__name__)
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -68,12 +70,15 @@ class RobotClient:
         connect: the driver's router endpoint, default loopback port 7447.
         wait_driver_s: how long ``__enter__`` waits for the driver's token [s, wall].
         on_driver_lost: called once (from a zenoh thread) when the driver's token disappears.
+        credentials: user and password for a secure router (``regrasp sim --secure``), or None.
     """
 
     def __init__(self, config: RobotConfig, connect: str = loopback(DEFAULT_PORT), *,
-                 wait_driver_s: float = 5.0, on_driver_lost: Callable[[], None] | None = None) -> None:
+                 wait_driver_s: float = 5.0, on_driver_lost: Callable[[], None] | None = None,
+                 credentials: Credentials | None = None) -> None:
         self.config = config
         self.connect = connect
+        self.credentials = credentials
         self.keys = Keys(config.name)
         self._wait_driver_s = wait_driver_s
         self._lost_callbacks: list[Callable[[], None]] = [on_driver_lost] if on_driver_lost else []
@@ -107,7 +112,8 @@ class RobotClient:
         Raises:
             DriverLost: no driver token within ``wait_driver_s``.
         """
-        conf = client_config(self.connect)  # a malformed endpoint raises ZenohConfigError here
+        # a malformed endpoint raises ZenohConfigError here
+        conf = client_config(self.connect, credentials=self.credentials)
         deadline = time.monotonic() + self._wait_driver_s
         while True:  # the driver's router may not listen yet: retry until wait_driver_s
             try:
@@ -115,7 +121,8 @@ class RobotClient:
                 break
             except ZenohConfigError as e:
                 if time.monotonic() >= deadline:
-                    raise DriverLost(f"no driver {self.config.name!r} at {self.connect}: {e}") from e
+                    who = f" as {self.credentials.user!r} (wrong password?)" if self.credentials else ""
+                    raise DriverLost(f"no driver {self.config.name!r} at {self.connect}{who}: {e}") from e
                 time.sleep(0.2)
         k = self.keys
         self._decls.append(s.declare_subscriber(k.joints, self._on_joints))
@@ -281,9 +288,20 @@ class RobotClient:
 
     # --- motion ------------------------------------------------------------------------------
     def send_goal(self, trajectory: TrajectoryData, timeout_s: float = 2.0) -> str:
-        """Submit a goal; returns its id. Raises GoalRejected with the driver's reason."""
-        obj = codec.decode_json_object(self._one(self.keys.goal, codec.encode_trajectory(trajectory), timeout_s),
-                                       ("goal_id",))
+        """Submit a goal; returns its id. Raises GoalRejected with the driver's reason.
+
+        A malformed accept reply leaves the goal's id unknown while the arms may move: every goal is
+        cancelled (best effort) and GoalRejected raised.
+        """
+        reply = self._one(self.keys.goal, codec.encode_trajectory(trajectory), timeout_s)
+        try:
+            obj = codec.decode_json_object(reply, ("goal_id",))
+        except DecodeError as e:
+            try:
+                self.cancel("*")
+            except Exception as c:  # the driver may be gone as well: the reason above still stands
+                log.warning("cancelling after a malformed goal reply failed: %s", c)
+            raise GoalRejected(f"malformed reply to the goal ({e}); every goal was cancelled") from e
         goal_id = str(obj["goal_id"])
         with self._goal_lock:
             self._goal_id = goal_id
@@ -291,9 +309,12 @@ class RobotClient:
 
     def wait_result(self, goal_id: str, timeout_s: float) -> ExecutionResult:
         """Wait for the end of ``goal_id``; a lost or silent driver is a failed result, not an exception."""
-        try:
-            obj = codec.decode_json_object(
+        def ask() -> dict[str, Any]:
+            return codec.decode_json_object(
                 self._one(self.keys.result, codec.encode_json({"goal_id": goal_id}), timeout_s), ("status",))
+
+        try:
+            obj = _again_on_garbage(f"result of {goal_id}", ask)
         except DriverLost as e:
             return ExecutionResult(goal_id, "driver_lost", "driver_lost", str(e))
         except DriverTimeout as e:
@@ -335,7 +356,12 @@ class RobotClient:
 
         Raises:
             GoalRejected: unknown joints, out-of-limit or non-finite targets, e-stop.
+            DecodeError: two malformed replies in a row (a command is sent again after one).
         """
+        return _again_on_garbage(f"{side} hand", lambda: self._hand_once(side, positions, max_efforts, timeout_s))
+
+    def _hand_once(self, side: str, positions: dict[str, float], max_efforts: dict[str, float] | None,
+                   timeout_s: float) -> HandResult:
         names = tuple(positions)
         efforts = np.array([(max_efforts or {}).get(n, 1.0) for n in names], np.float64)
         cmd = JointStateData(names, np.array([positions[n] for n in names], np.float64), np.zeros(len(names)),
@@ -356,8 +382,12 @@ class RobotClient:
         """One registered RGB-D frame: four replies (rgb, depth, info, pose) with one stamp.
 
         Raises:
-            DecodeError: a part is missing, malformed, or the stamps differ.
+            DecodeError: a part is missing, malformed, or the stamps differ, twice in a row (a capture is
+                asked again after one such frame).
         """
+        return _again_on_garbage(f"capture of {camera!r}", lambda: self._capture_once(camera, timeout_s))
+
+    def _capture_once(self, camera: str, timeout_s: float) -> RgbdFrame:
         replies = self._query(self.keys.capture(camera), None, timeout_s, any_key=True)
         parts: dict[str, bytes] = {}
         for r in replies:
@@ -396,6 +426,15 @@ class RobotClient:
     def evaluate(self, timeout_s: float = 30.0) -> dict[str, Any]:
         """Sim only: the ground-truth evaluation (never feed it to the pipeline)."""
         return codec.decode_json_object(self._one(self.keys.sim_evaluate, None, timeout_s))
+
+
+def _again_on_garbage(what: str, ask: Callable[[], T]) -> T:
+    """An idempotent query asked a second time when its reply is malformed (a second DecodeError propagates)."""
+    try:
+        return ask()
+    except DecodeError as e:
+        log.warning("%s: malformed reply (%s); asking again", what, e)
+        return ask()
 
 
 def _sample(reply: zenoh.Reply) -> zenoh.Sample:

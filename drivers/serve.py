@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib
 import multiprocessing as mp
+import os
 import signal
 import sys
 import threading
@@ -19,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from drivers.errors import DriverError
+from drivers.faults import DriverFaults
 from drivers.server import DriverServer
 from drivers.server_params import ServerParams
 from drivers.zconfig import DEFAULT_PORT
@@ -34,6 +36,8 @@ class ServeSpec:
     scene: ``{category, instance, yaw_deg, seed}`` passed to ``backend.reset_scene`` at start when the
     backend has it; None leaves the backend's own start-up scene.
     switch_interval_s: the serving process's GIL switch interval [s] (Python's default is 5 ms).
+    faults: injected driver/stand-in faults ``NAME[@trigger][:probability]`` (drivers/faults.py), seeded
+    by ``fault_seed``; each firing is appended to ``fault_log`` (a JSON-lines file) when given.
     """
 
     backend: str = KINEMATIC
@@ -44,6 +48,9 @@ class ServeSpec:
     scene: dict[str, Any] | None = None
     robot_yaml: str | None = None
     switch_interval_s: float = 5e-4
+    faults: tuple[str, ...] = ()
+    fault_seed: int = 0
+    fault_log: str | None = None
 
 
 def load_factory(path: str) -> Callable[..., Any]:
@@ -62,7 +69,8 @@ def build_server(spec: ServeSpec) -> DriverServer:
     backend = load_factory(spec.backend)(config, **spec.backend_kwargs)
     if spec.scene is not None and callable(getattr(backend, "reset_scene", None)):
         backend.reset_scene(dict(spec.scene))
-    return DriverServer(backend, config, spec.port, listen=spec.listen, params=spec.params)
+    faults = DriverFaults(spec.faults, spec.fault_seed, spec.fault_log) if spec.faults else None
+    return DriverServer(backend, config, spec.port, listen=spec.listen, params=spec.params, faults=faults)
 
 
 def serve_until_signal(spec: ServeSpec, ready: MpEvent | None = None,
@@ -126,6 +134,7 @@ class ServerProcess:
     def stop(self, timeout_s: float = 5.0) -> int | None:
         """SIGTERM, wait, SIGKILL if needed; returns the exit code."""
         if self.process.is_alive():
+            os.kill(self.pid, signal.SIGCONT)  # a frozen driver (SIGSTOP) must run to handle SIGTERM
             self.process.terminate()
             self.process.join(timeout_s)
         if self.process.is_alive():

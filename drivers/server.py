@@ -1,7 +1,9 @@
 """The robot side of the wire protocol (DESIGN.md §5): :class:`DriverServer` wraps a backend.
 
 Its zenoh session is a router on ``tcp/127.0.0.1:<port>`` (another address only when given
-``listen``). One lock guards every backend call. A stepping thread advances the backend: as fast as
+``listen``); with ``params.credentials_file`` it admits only known users and applies the access
+control of ``config/zenoh/access_control.json5`` (the driver's own session is not filtered).
+One lock guards every backend call. A stepping thread advances the backend: as fast as
 it steps while something moves (a trajectory, a hand command, a scene not at rest), at ``idle_rtf``
 x real time otherwise, so an idle server sleeps. Queryables reply at once (goal, cancel) or from
 worker threads (result, hand, capture, sim) so that zenoh's own threads are never blocked.
@@ -25,6 +27,7 @@ from drivers import codec
 from drivers.backend import Backend
 from drivers.codec_camera import encode_camera_info, encode_image, encode_transform
 from drivers.errors import ESTOP_PREFIX, DriverError
+from drivers.faults import DriverFaults, Fired
 from drivers.goals import ABORTED, SUCCEEDED, Goal, GoalBook
 from drivers.keys import HAND_SIDES, Keys
 from drivers.safety import LimitTable, check_goal
@@ -47,11 +50,16 @@ class DriverServer:
         port: loopback TCP port of the router.
         listen: endpoint to listen on instead of loopback (e.g. ``tcp/0.0.0.0:7447``).
         params: stepping, timing and safety parameters.
+        faults: injected faults (drivers/faults.py), asked at the trigger points; None for none.
     """
 
     def __init__(self, backend: Backend, config: RobotConfig, port: int = DEFAULT_PORT, *,
-                 listen: str | None = None, params: ServerParams | None = None) -> None:
+                 listen: str | None = None, params: ServerParams | None = None,
+                 faults: DriverFaults | None = None) -> None:
         self.backend = backend
+        self.faults = faults
+        self._goal_faults: list[tuple[str, float, Fired]] = []  # (goal id, robot time it acts, firing)
+        self._left_closed = False
         self.config = config
         self.params = params or ServerParams()
         self.endpoint = listen or loopback(port)
@@ -87,8 +95,9 @@ class DriverServer:
 
     def start(self) -> None:
         """Open the router session, declare every key, start stepping; the alive token comes last."""
-        s = self._session = open_session(router_config(self.endpoint, shm=self.params.shm),
-                                         f"driver router on {self.endpoint}")
+        conf = router_config(self.endpoint, shm=self.params.shm, dictionary_file=self.params.credentials_file,
+                             robot=self.config.name)
+        s = self._session = open_session(conf, f"driver router on {self.endpoint}")
         k = self.keys
         self._pub_joints = s.declare_publisher(k.joints, congestion_control=zenoh.CongestionControl.DROP,
                                                express=True)
@@ -196,6 +205,8 @@ class DriverServer:
                 time.sleep(1e-4 if self._contending else 0.0)
 
     def _after_step(self, now: float) -> None:
+        if self._goal_faults:
+            self._act_goal_faults(now)
         goal = self._goals.active
         if goal is not None:
             if self.backend.trajectory_done():
@@ -218,6 +229,10 @@ class DriverServer:
     # --- zenoh plumbing ----------------------------------------------------------------------
     def _queryable(self, key: str, handler: Callable[[zenoh.Query], None]) -> None:
         assert self._session is not None
+        if self.faults is not None and self.faults.has("slow_driver"):  # delay in the pool, never in zenoh's
+            self._decls.append(self._session.declare_queryable(
+                key, lambda q: self._pool.submit(self._slow_guard, q, handler)))
+            return
         self._decls.append(self._session.declare_queryable(key, lambda q: self._guard(q, handler)))
 
     def _guard(self, query: zenoh.Query, handler: Callable[[zenoh.Query], None]) -> None:
@@ -249,9 +264,10 @@ class DriverServer:
             if self._goals.active is not None:
                 self._goals.finish(now, ABORTED, "preempted", "replaced by a newer goal")
             goal = self._start(check.trajectory, now)
+            garbage = self._arm_goal_faults(goal, traj.joint_names) if self.faults is not None else None
         self._wake.set()  # the stepper runs flat out from now on
-        query.reply(query.key_expr, codec.encode_json({"goal_id": goal.goal_id, "start_s": goal.start_s,
-                                                       "duration_s": goal.duration_s}))
+        query.reply(query.key_expr, garbage or codec.encode_json({"goal_id": goal.goal_id, "start_s": goal.start_s,
+                                                                  "duration_s": goal.duration_s}))
         query.drop()
 
     def _start(self, traj: TrajectoryData, now: float) -> Goal:
@@ -288,7 +304,9 @@ class DriverServer:
             reply = (goal.as_json() if goal is not None else
                      {"goal_id": goal_id, "status": ABORTED, "error": "unknown_goal",
                       "message": f"no goal {goal_id!r} on this driver"})
-        query.reply(query.key_expr, codec.encode_json(reply))
+        fired = self.faults.fire("result") if self.faults is not None else []
+        garbage = [f.garbage() for f in fired if f.name == "malformed_reply"]
+        query.reply(query.key_expr, garbage[0] if garbage else codec.encode_json(reply))
         query.drop()
 
     # --- hands -------------------------------------------------------------------------------
@@ -305,6 +323,7 @@ class DriverServer:
             lim = self.limits[n]
             if not lim.lower - 1e-6 <= q <= lim.upper + 1e-6:
                 return _reply_err(query, f"{n} = {q:.6g} outside [{lim.lower:.6g}, {lim.upper:.6g}]")
+        garbage = self._hand_faults(side, cmd.names, cmd.position) if self.faults is not None else None
         with self._locked():
             if self._estop:
                 return _reply_err(query, f"{ESTOP_PREFIX}: hand command refused until safety/reset")
@@ -325,20 +344,26 @@ class DriverServer:
                 meta = {"settled": False, "stalled": []}
             else:
                 js, meta = result.state, {"settled": result.settled, "stalled": list(result.stalled)}
-        query.reply(query.key_expr, codec.encode_joint_state(js), attachment=json.dumps(meta).encode())
+        query.reply(query.key_expr, garbage or codec.encode_joint_state(js), attachment=json.dumps(meta).encode())
         query.drop()
 
     # --- camera ------------------------------------------------------------------------------
     def _on_capture(self, query: zenoh.Query, camera: str) -> None:
+        fired = self.faults.fire("capture") if self.faults is not None else []
+        self._crash_or_freeze(fired)
         with self._locked():
             frame = self.backend.capture(camera)
         cam_frame = self.config.frames["camera"]
         h, w = frame.depth.shape
         t = frame.stamp_s
+        depth = np.full_like(frame.depth, np.nan) if any(f.name == "camera_dropout" for f in fired) else frame.depth
         parts = {"rgb": self._shm.wrap(encode_image(frame.rgb, "rgb8", t, cam_frame)),
-                 "depth": self._shm.wrap(encode_image(frame.depth, "32FC1", t, cam_frame)),
+                 "depth": self._shm.wrap(encode_image(depth, "32FC1", t, cam_frame)),
                  "info": encode_camera_info(frame.K, w, h, t, cam_frame),
                  "pose": encode_transform(frame.T_world_camera, t, "world", cam_frame)}
+        for f in fired:
+            if f.name == "malformed_reply":
+                parts["depth"] = f.garbage()
         for part, payload in parts.items():
             query.reply(self.keys.camera_part(camera, part), payload)
         query.drop()
@@ -408,6 +433,82 @@ class DriverServer:
             out = self.backend.evaluate()
         query.reply(query.key_expr, codec.encode_json(out))
         query.drop()
+
+
+    # --- fault injection (drivers/faults.py) ------------------------------------------------
+    def _slow_guard(self, query: zenoh.Query, handler: Callable[[zenoh.Query], None]) -> None:
+        """slow_driver: handle the query late (on the pool, never on a zenoh thread)."""
+        assert self.faults is not None
+        for f in self.faults.fire("reply"):
+            time.sleep(f.delay_s)
+        self._guard(query, handler)
+
+    def _crash_or_freeze(self, fired: list[Fired]) -> None:
+        for f in fired:
+            if f.name == "driver_crash":
+                DriverFaults.crash()
+            elif f.name == "driver_freeze":
+                DriverFaults.freeze()
+
+    def _disturb(self, kind: str, fired: Fired) -> None:
+        """Object-level faults act through the backend's optional ``disturb_object`` (the stand-in)."""
+        disturb = getattr(self.backend, "disturb_object", None)
+        if not callable(disturb):
+            log.warning("fault %s needs a backend with disturb_object (the stand-in); skipped", fired.name)
+            return
+        disturb(kind, np.random.default_rng(fired.seed))
+
+    def _arm_goal_faults(self, goal: Goal, joints: tuple[str, ...]) -> bytes | None:
+        """Arm the faults firing at this goal (caller holds the lock); a malformed reply's garbage."""
+        assert self.faults is not None
+        fired = self.faults.fire("goal")
+        if self._left_closed and set(self.config.groups["left_arm"]) & set(joints):
+            self._left_closed = False  # the lift: the first left-arm goal after the gripper closed
+            fired += self.faults.fire("lift")
+        garbage = None
+        for f in fired:
+            if f.name == "malformed_reply":
+                garbage = f.garbage()
+            else:  # acts part of the way through the goal (drivers.faults.GOAL_FRACTION)
+                self._goal_faults.append((goal.goal_id, goal.start_s + f.goal_fraction * goal.duration_s, f))
+        return garbage
+
+    def _act_goal_faults(self, now: float) -> None:
+        """Goal faults whose robot time came (caller holds the lock)."""
+        due = [g for g in self._goal_faults if now >= g[1]]
+        self._goal_faults = [g for g in self._goal_faults if now < g[1]]
+        active = self._goals.active
+        for goal_id, _, f in due:
+            self._crash_or_freeze([f])
+            if f.name == "estop":
+                if not self._estop:
+                    self._estop, self._estop_stamp_s = True, now
+                self._hold("estop", "emergency stop")
+                self._publish_safety()
+            elif f.name == "motion_blocked" and active is not None and active.goal_id == goal_id:
+                self._hold("blocked", "the arm stopped against an obstacle before the end of the goal")
+            elif f.name == "grasp_slip":
+                self._disturb("slip", f)
+
+    def _hand_faults(self, side: str, names: tuple[str, ...], targets: np.ndarray) -> bytes | None:
+        """Faults of a hand command (before it acts); a malformed reply's garbage."""
+        assert self.faults is not None
+        fired = self.faults.fire("hand")
+        if side == "left":
+            open_q = self.config.hand_preset("left", "open")
+            closing = [q - open_q.get(n, q) for n, q in zip(names, targets, strict=True)]
+            self._left_closed = float(np.mean(closing)) > 0.2  # [rad] on average toward closed
+            if self._left_closed:
+                fired += self.faults.fire("grasp")
+        self._crash_or_freeze(fired)
+        garbage = None
+        for f in fired:
+            if f.name == "malformed_reply":
+                garbage = f.garbage()
+            elif f.name == "object_displaced_on_grasp":
+                with self._locked():
+                    self._disturb("push", f)
+        return garbage
 
 
 class _Contend:

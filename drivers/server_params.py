@@ -24,6 +24,8 @@ class ServerParams:
     safety_period_s: wall period of the safety/state heartbeat [s].
     shm: send images through zenoh shared memory (falls back to plain bytes when unavailable).
     shm_pool_bytes: size of the shared-memory pool [bytes].
+    credentials_file: a ``user:password`` dictionary (drivers/access.py); set, the router admits only
+        those users and applies ``config/zenoh/access_control.json5``; None = open router (default).
     """
 
     dt_s: float = 0.002
@@ -38,6 +40,7 @@ class ServerParams:
     shm: bool = True
     shm_pool_bytes: int = 48 * 1024 * 1024
     safety: SafetyParams = field(default_factory=SafetyParams)
+    credentials_file: str | None = None
 
     def __post_init__(self) -> None:
         for name in ("dt_s", "idle_dt_s", "state_period_s", "idle_rtf", "deadline_margin_s", "hand_timeout_s",

@@ -2,7 +2,9 @@
 
 The driver is a router listening on ``tcp/127.0.0.1:<port>``; executives and monitors are clients
 connecting to it. Multicast scouting is off, the transport lease is 1 s with 4 keep-alives, and
-shared memory is on (used only when both ends share a host).
+shared memory is on (used only when both ends share a host). A secure router (``dictionary_file``)
+authenticates clients by user and password and applies ``config/zenoh/access_control.json5``
+(drivers/access.py); its clients pass :class:`drivers.access.Credentials`.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from pathlib import Path
 
 import zenoh
 
+from drivers.access import Credentials, access_control_json5
 from drivers.errors import ZenohConfigError
 
 ZENOH_DIR = Path(__file__).resolve().parents[1] / "config" / "zenoh"
@@ -65,23 +68,54 @@ def _loopback_only(conf: zenoh.Config, shm: bool, lease_ms: int | None) -> zenoh
     return conf
 
 
+def _secure(conf: zenoh.Config, dictionary_file: str, robot: str) -> None:
+    """Authenticate clients against ``dictionary_file`` and apply the access control for ``robot``."""
+    if not Path(dictionary_file).is_file():
+        raise ZenohConfigError(f"credentials file {dictionary_file} does not exist")
+    text = access_control_json5(robot)
+    try:
+        acl = zenoh.Config.from_json5(text).get_json("access_control")
+    except Exception as e:  # the json5 parser's message
+        raise ZenohConfigError(f"access control config does not parse: {e}") from e
+    _set(conf, "transport/auth/usrpwd/dictionary_file", str(Path(dictionary_file).resolve()))
+    try:
+        conf.insert_json5("access_control", acl)
+    except Exception as e:
+        raise ZenohConfigError(f"access control config refused by zenoh: {e}") from e
+
+
 def router_config(endpoint: str, path: Path | None = None, lease_ms: int | None = None,
-                  shm: bool = True) -> zenoh.Config:
-    """Router config listening on ``endpoint`` only (e.g. ``loopback(port)``)."""
+                  shm: bool = True, dictionary_file: str | None = None, robot: str | None = None) -> zenoh.Config:
+    """Router config listening on ``endpoint`` only (e.g. ``loopback(port)``).
+
+    Args:
+        dictionary_file: a ``user:password`` file; set, the router admits only those users and
+            applies ``config/zenoh/access_control.json5`` for ``robot`` (required with it).
+    """
     conf = _load(path or ROUTER_JSON5)
     _set(conf, "mode", "router")
     _set(conf, "listen/endpoints", [_check_endpoint(endpoint)])
     _set(conf, "connect/endpoints", [])
+    if dictionary_file is not None:
+        if robot is None:
+            raise ZenohConfigError("a secure router needs the robot name for its access control")
+        _secure(conf, dictionary_file, robot)
     return _loopback_only(conf, shm, lease_ms)
 
 
 def client_config(endpoint: str, path: Path | None = None, lease_ms: int | None = None,
-                  shm: bool = True) -> zenoh.Config:
-    """Client config connecting to the driver's router at ``endpoint``."""
+                  shm: bool = True, credentials: Credentials | None = None) -> zenoh.Config:
+    """Client config connecting to the driver's router at ``endpoint`` (as ``credentials``' user if given)."""
     conf = _load(path or CLIENT_JSON5)
     _set(conf, "mode", "client")
     _set(conf, "connect/endpoints", [_check_endpoint(endpoint)])
     _set(conf, "listen/endpoints", [])
+    if credentials is not None:
+        _set(conf, "transport/auth/usrpwd/user", credentials.user)
+        try:
+            conf.insert_json5("transport/auth/usrpwd/password", json.dumps(credentials.password))
+        except Exception as e:  # never echo the password
+            raise ZenohConfigError(f"zenoh refused the password of {credentials.user!r}: {type(e).__name__}") from e
     return _loopback_only(conf, shm, lease_ms)
 
 

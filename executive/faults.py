@@ -1,13 +1,18 @@
 """Seeded fault injection: one API for the CLI (``--inject NAME[@stage][:probability]``) and tests.
 
-Skill faults replace a stage's work by the failure a real fault of that kind produces:
+:data:`REGISTRY` lists every injectable fault: where it acts, at which trigger points, and the causes
+(DESIGN.md §6) the tree answers it with (recovering, or ending in a clean FAILURE).
 
-- ``registration_diverged``: the registration's fit is rejected (stage ``register``).
-- ``no_grasp``: the supportive grasp sampler finds nothing (stage ``sample``).
-- ``ik_unreachable``: the handover search finds no reachable pose (stage ``plan_handover``).
+- Skill faults replace a stage's work by the failure a real fault of that kind produces
+  (``registration_diverged`` at ``register``, ``no_grasp`` at ``sample``, ``ik_unreachable`` at
+  ``plan_handover``); :meth:`FaultInjector.skill_fault` is asked once per run of a stage.
+- Driver and stand-in faults act inside the driver process (drivers/faults.py): the executive passes
+  them to the driver it starts (:meth:`FaultInjector.driver_specs`, :meth:`FaultInjector.sim_args`);
+  ``@stage`` names their trigger point there.
 
-Each spec fires at its stage with its probability (default 1: the first time only, so the tree
-can show its recovery); the same seed injects the same faults at the same moments.
+A spec without a probability fires once (a skill fault the first time; a driver fault at a seeded
+event among the first few of its trigger; ``slow_driver`` at every query); with a probability it fires
+at each chance with that probability. The same seed injects the same faults at the same moments.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from drivers.faults import DRIVER_FAULTS, split_spec
 from executive.blackboard.skill import Failed
 from skills.errors import InvalidInput
 
@@ -26,7 +32,53 @@ SKILL_FAULTS: dict[str, tuple[str, str, str]] = {
     "no_grasp": ("sample", "no_supportive_grasp", "injected: no antipodal grasp found"),
     "ik_unreachable": ("plan_handover", "handover_infeasible", "injected: no reachable handover pose"),
 }
-FAULTS = tuple(SKILL_FAULTS)
+
+
+@dataclass(frozen=True)
+class FaultInfo:
+    """One injectable fault.
+
+    Attributes:
+        name: the ``--inject`` name.
+        where: ``skill`` (in the executive), ``driver`` or ``stand-in`` (in the driver process).
+        stages: skill stage, or the driver trigger points it may act at; the first is the default.
+        causes: the failure causes the tree ends with or recovers from (DESIGN.md §6); a fault the tree
+            absorbs without any failure has none.
+        answer: the tree's expected answer, one line.
+    """
+
+    name: str
+    where: str
+    stages: tuple[str, ...]
+    causes: tuple[str, ...]
+    answer: str
+
+
+_DRIVER_ANSWERS: dict[str, tuple[tuple[str, ...], str]] = {
+    "camera_dropout": (("perception_no_object", "refinement_failed"),
+                       "re-capture (Recapture), or the next view pose (OtherViewPose) for an in-hand capture"),
+    "object_displaced_on_grasp": (("grasp_missed",),
+                                  "the grasp check misses the object: re-perceive and re-plan (ReplanOnMiss)"),
+    "grasp_slip": (("grasp_missed", "object_dropped"),
+                   "the lift or view-pose check finds the gripper empty: re-perceive and re-plan (ReplanOnMiss)"),
+    "motion_blocked": (("motion_execution_failed",),
+                       "the direct branch falls back to the handover; elsewhere a clean FAILURE"),
+    "driver_crash": (("driver_lost",), "the guard halts the tree: clean FAILURE"),
+    "driver_freeze": (("driver_lost",), "the lease lapses within 1.5 s and the guard halts the tree: clean FAILURE"),
+    "estop": (("estop",), "the goal aborts and the guard halts the tree: clean FAILURE"),
+    "slow_driver": ((), "absorbed: every wait has room for 0.5 s more"),
+    "malformed_reply": (("motion_execution_failed", "driver_timeout"),
+                        "idempotent queries are asked again (recovered); a garbled goal reply cancels the goal: "
+                        "clean FAILURE"),
+}
+
+REGISTRY: dict[str, FaultInfo] = {
+    **{name: FaultInfo(name, "skill", (stage,), (cause,), "the retry branch of that cause re-runs it")
+       for name, (stage, cause, _) in SKILL_FAULTS.items()},
+    **{name: FaultInfo(name, kind.where, kind.triggers, *_DRIVER_ANSWERS[name])
+       for name, kind in DRIVER_FAULTS.items()},
+}
+FAULTS = tuple(REGISTRY)
 
 
 @dataclass
@@ -41,26 +93,31 @@ class FaultSpec:
 
     @classmethod
     def parse(cls, text: str) -> FaultSpec:
-        name, _, probability_text = text.partition(":")
-        name, _, stage = name.partition("@")
-        if name not in SKILL_FAULTS:
+        name, stage, probability = split_spec(text)
+        if name not in REGISTRY:
             raise InvalidInput(f"unknown fault {name!r}; valid faults: {', '.join(FAULTS)}")
-        default_stage = SKILL_FAULTS[name][0]
-        stage = stage or default_stage
-        if stage != default_stage:
-            raise InvalidInput(f"fault {name!r} acts at stage {default_stage!r}, not {stage!r}")
-        try:
-            probability = float(probability_text) if probability_text else 1.0
-        except ValueError as e:
-            raise InvalidInput(f"fault {text!r}: probability must be a number in [0, 1]") from e
-        if not 0.0 <= probability <= 1.0:
-            raise InvalidInput(f"fault {text!r}: probability must be in [0, 1], got {probability}")
-        return cls(name, stage, probability, once=not probability_text)
+        stages = REGISTRY[name].stages
+        stage = stage or stages[0]
+        if stage not in stages:
+            raise InvalidInput(f"fault {name!r} acts at {' or '.join(repr(s) for s in stages)}, not {stage!r}")
+        return cls(name, stage, 1.0 if probability is None else probability, once=probability is None)
+
+    @property
+    def where(self) -> str:
+        return REGISTRY[self.name].where
+
+    @property
+    def text(self) -> str:
+        """The spec as ``NAME@stage[:probability]``."""
+        return f"{self.name}@{self.stage}" + ("" if self.once else f":{self.probability:g}")
 
 
 @dataclass
 class FaultInjector:
-    """Decides, seeded, when each fault fires; records what fired (for the run result)."""
+    """Decides, seeded, when each skill fault fires; records what fired (for the run result).
+
+    Driver and stand-in faults only pass through: the driver process injects them.
+    """
 
     specs: list[FaultSpec]
     seed: int = 0
@@ -74,15 +131,20 @@ class FaultInjector:
     def from_specs(cls, texts: list[str], seed: int = 0) -> FaultInjector:
         return cls([FaultSpec.parse(t) for t in texts], seed)
 
+    def driver_specs(self) -> list[str]:
+        """The driver and stand-in faults, for ``ServeSpec.faults``."""
+        return [s.text for s in self.specs if s.where != "skill"]
+
     def sim_args(self) -> list[str]:
-        """Flags for the stand-in (none of the skill faults needs one)."""
-        return []
+        """Flags for ``regrasp sim`` that inject the driver and stand-in faults there (seeded by its ``--seed``)."""
+        specs = self.driver_specs()
+        return ["--inject", *specs] if specs else []
 
     def skill_fault(self, stage: str) -> Failed | None:
         """The injected failure of ``stage`` now, or None (called once per run of the stage)."""
         with self._lock:
             for spec in self.specs:
-                if spec.stage != stage or (spec.once and spec.fired):
+                if spec.where != "skill" or spec.stage != stage or (spec.once and spec.fired):
                     continue
                 if self._rng.random() < spec.probability:
                     spec.fired += 1

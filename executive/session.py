@@ -39,6 +39,9 @@ class RunOptions:
         quiet: no progress on the terminal.
         injector: fault injection (executive.faults.FaultInjector) or None.
         tree_config: tree config override (default ``config/trees/<tree>.yaml``).
+        extra: ``hooks`` (more tick hooks), ``leaves`` (stage -> leaf factory, for cheaper leaves in the fault
+            trials; missing stages get the real ones).
+        credentials: drivers.access.Credentials of a secure router (``regrasp sim --secure``), or None.
     """
 
     connect: str
@@ -51,6 +54,7 @@ class RunOptions:
     injector: Any = None
     tree_config: TreeConfig | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    credentials: Any = None
 
 
 def complete_components(components: dict[str, float]) -> dict[str, float]:
@@ -93,7 +97,7 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
     progress = Progress(quiet=options.quiet)
     t0 = time.perf_counter()
     evaluation: dict[str, Any] | None = None
-    client = RobotClient(robot, connect=options.connect, wait_driver_s=5.0)
+    client = RobotClient(robot, connect=options.connect, wait_driver_s=5.0, credentials=options.credentials)
     try:
         client.open()
     except DriverError as e:
@@ -107,7 +111,7 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
             context = SkillContext(client=client, pool=pool, robot=robot, category=category, tree=tree_cfg,
                                    rng=np.random.default_rng(options.seed), injector=options.injector,
                                    recorder=recorder)
-            root = create_regrasp_tree(tree_cfg)
+            root = create_regrasp_tree(tree_cfg, leaves=options.extra.get("leaves"))
             hooks = [progress.on_tick]
             if recorder is not None:
                 hooks.append(recorder.on_tick)

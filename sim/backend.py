@@ -55,6 +55,7 @@ class SimBackend:
         self._traj_cols: list[int] = []
         self._traj_t0 = 0.0
         self._carry_s = 0.0
+        self._disturbance: Any = None  # sim/disturb.py, stepped per substep while active
         self.robot.reset(self.config.home)
 
     # ---- protocol: robot ------------------------------------------------------------------
@@ -89,6 +90,8 @@ class SimBackend:
         for hand in self.hands.values():
             hand.step(h, self.world.time_s + h)
         self.robot.apply_targets()
+        if self._disturbance is not None and not self._disturbance.step(self, h):
+            self._disturbance = None
         self.world.step()
 
     def joint_state(self) -> JointStateData:
@@ -189,6 +192,7 @@ class SimBackend:
         if inst.category != scene.category:
             raise InvalidInput(f"instance {scene.instance_dir} is a {inst.category}, not a {scene.category}")
         self._traj = None
+        self._disturbance = None
         for hand in self.hands.values():
             hand.reset()
         self.robot.reset(self.config.home)
@@ -201,6 +205,13 @@ class SimBackend:
         return {"category": inst.category, "instance": str(inst.folder), "name": inst.name,
                 "yaw_deg": scene.yaw_deg, "seed": scene.seed, "T_world_object": obj.pose(self.world.client).tolist(),
                 "settle_s": round(settle_s, 4), "collision_parts": obj.collision_parts, "cache_hit": obj.cache_hit}
+
+    def disturb_object(self, kind: str, rng: np.random.Generator) -> dict[str, Any]:
+        """Fault injection: ``push`` the free object or make the held one ``slip`` (sim/disturb.py)."""
+        from sim import disturb
+
+        self._disturbance = disturb.start(self, kind, rng)
+        return self._disturbance.report
 
     def contacts(self) -> dict[str, Any]:
         """What touches the object now (see :func:`sim.evaluate.contact_report`); sim only."""

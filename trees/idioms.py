@@ -3,7 +3,8 @@
 ``RetryOnCause`` re-runs its child after a FAILURE whose failure record's cause is one it
 handles, at most ``max_attempts`` times in all; every other cause passes straight up, so
 fallbacks are chosen by cause. ``Guard`` halts its child the tick a condition reports a
-failure (driver lost, e-stop) and fails with that record.
+failure (driver lost, e-stop) and fails with that record. ``Fallback`` is a selector that counts in
+the coverage table every time it falls back to a later child.
 """
 
 from __future__ import annotations
@@ -111,3 +112,28 @@ class Guard(py_trees.decorators.Decorator):
 
     def update(self) -> Status:
         return self.decorated.status
+
+
+class Fallback(py_trees.composites.Selector):
+    """A selector with memory that counts ``coverage[name]`` each time it moves on to a later child.
+
+    Args:
+        name: branch name (also its name in the coverage table).
+        children: the alternatives, tried in order until one does not fail.
+    """
+
+    def __init__(self, name: str, children: list[py_trees.behaviour.Behaviour]) -> None:
+        super().__init__(name=name, memory=True, children=children)
+        self.bb = _writer(self)
+
+    def tick(self) -> Any:
+        start = self.children.index(self.current_child) if (self.status == Status.RUNNING
+                                                             and self.current_child in self.children) else 0
+        for node in super().tick():
+            if node is self:  # count before yielding: a parent may drop this generator right after
+                end = self.children.index(self.current_child) if self.current_child in self.children else start
+                if end > start:
+                    coverage = dict(self.bb.get(keys.COVERAGE) or {}) if self.bb.exists(keys.COVERAGE) else {}
+                    coverage[self.name] = int(coverage.get(self.name, 0)) + end - start
+                    self.bb.set(keys.COVERAGE, coverage, overwrite=True)
+            yield node

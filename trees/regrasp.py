@@ -9,7 +9,7 @@ Retry and fallback branches are chosen by failure cause (DESIGN.md §6)::
           ├─ RetryOnCause "Recapture"             perception_no_object, perception_low_confidence,
           │  └─ Sequence: capture, perceive,      registration_diverged
           │               register
-          └─ Selector "Strategy"
+          └─ Fallback "Strategy"                 (counts each fall-back to the handover)
              ├─ Sequence "Direct": direct_plan, direct_execute      (when enabled)
              └─ Sequence "ViaHandover"
                 ├─ RetryOnCause "MoreCameras"     no_supportive_grasp, handover_infeasible
@@ -32,7 +32,7 @@ import py_trees
 
 from executive.blackboard.failures import FailureRecord
 from executive.config import TreeConfig
-from trees.idioms import Guard, RetryOnCause
+from trees.idioms import Fallback, Guard, RetryOnCause
 
 LeafFactory = Callable[[], py_trees.behaviour.Behaviour]
 
@@ -118,7 +118,7 @@ def create_regrasp_tree(cfg: TreeConfig, leaves: Mapping[str, LeafFactory] | Non
     if cfg.direct:
         strategies.append(_seq("Direct", leaf("direct_plan"), leaf("direct_execute")))
     strategies.append(handover)
-    strategy = py_trees.composites.Selector(name="Strategy", memory=True, children=strategies)
+    strategy = Fallback("Strategy", strategies)
     attempt = _seq("Attempt", leaf("prepare"), perceive, strategy)
     replan = RetryOnCause("ReplanOnMiss", attempt, REPLAN_CAUSES, a.replan)
     return Guard("DriverGuard", replan, check)

@@ -13,7 +13,9 @@ Layout (world = robot base frame, on the floor below the torso; x forward, z up)
 - on the right arm an anthropomorphic hand: an opposable thumb (opposition, proximal,
   distal), an index finger actuated on its own (proximal, distal), middle/ring/little
   fingers (proximal, distal; coupled by the controller). Frames: ``right_palm_center``
-  (z along the fingers, x = palm normal), ``right_index_tip``.
+  (z along the fingers, x = palm normal), ``right_index_tip`` (the index fingertip's pad: on the
+  distal link's palmar face, ``INDEX_PAD_FROM_END_M`` back from its end, where the finger presses
+  a trigger).
 All geometry is primitive (boxes, cylinders, spheres) so the file stands alone.
 """
 
@@ -37,6 +39,7 @@ ARM_SEGMENTS = [
 ]
 FLANGE_OFFSET_M = 0.045
 PALM_LENGTH_M = 0.115  # right palm, wrist to finger bases
+INDEX_PAD_FROM_END_M = 0.008  # right_index_tip: pad centre this far back from the distal's end
 
 
 def _inertial(mass: float, size: tuple[float, float, float]) -> str:
@@ -259,9 +262,12 @@ def _hand() -> str:
         )
     out.append(_link("right_index_tip"))
     out.append(
-        _joint("right_index_tip_joint", "fixed", "right_index_distal", "right_index_tip", f"0 0 {lengths['index'][1]}")
+        _joint("right_index_tip_joint", "fixed", "right_index_distal", "right_index_tip",
+               f"0.008 0 {lengths['index'][1] - INDEX_PAD_FROM_END_M}")  # distal half-thickness 0.008
     )
-    # thumb: base on the palm's -y edge near the wrist, opposition about the palm z axis
+    # thumb: base on the palm's +y edge (the index side, as on a human right hand) near the wrist;
+    # joint0 opposes it about -z (swings it from the palm plane toward the palm normal +x),
+    # joints 1 and 2 flex it about +x (curl it toward the fingers)
     out.append(_link("right_thumb_base", _geom('<box size="0.02 0.02 0.02"/>', color="skin"), 0.02, (0.02, 0.02, 0.02)))
     out.append(
         _joint(
@@ -269,8 +275,8 @@ def _hand() -> str:
             "revolute",
             "right_hand_palm",
             "right_thumb_base",
-            "0.01 -0.056 0.025",
-            axis="0 0 1",
+            "0.01 0.056 0.025",
+            axis="0 0 -1",
             lower=0.0,
             upper=1.6,
             effort=6.0,
@@ -280,7 +286,7 @@ def _hand() -> str:
     out.append(
         _link(
             "right_thumb_proximal",
-            _geom('<box size="0.02 0.045 0.02"/>', "0 -0.0225 0", color="skin"),
+            _geom('<box size="0.02 0.045 0.02"/>', "0 0.0225 0", color="skin"),
             0.03,
             (0.02, 0.045, 0.02),
         )
@@ -292,7 +298,7 @@ def _hand() -> str:
             "right_thumb_base",
             "right_thumb_proximal",
             "0 0 0",
-            axis="-1 0 0",
+            axis="1 0 0",
             lower=-0.2,
             upper=1.4,
             effort=6.0,
@@ -302,7 +308,7 @@ def _hand() -> str:
     out.append(
         _link(
             "right_thumb_distal",
-            _geom('<box size="0.018 0.04 0.018"/>', "0 -0.02 0", color="pad"),
+            _geom('<box size="0.018 0.04 0.018"/>', "0 0.02 0", color="pad"),
             0.02,
             (0.018, 0.04, 0.018),
         )
@@ -313,8 +319,8 @@ def _hand() -> str:
             "revolute",
             "right_thumb_proximal",
             "right_thumb_distal",
-            "0 -0.045 0",
-            axis="-1 0 0",
+            "0 0.045 0",
+            axis="1 0 0",
             lower=0.0,
             upper=1.4,
             effort=4.0,

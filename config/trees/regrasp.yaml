@@ -13,3 +13,6 @@ direct: true                  # try the direct functional grasp from the table f
 skills:                       # per-skill parameter overrides: {skill: {param: value}}
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate
+  plan_handover:
+    min_functional_distance_m: 0.06  # keep the supportive gripper off the trigger / handle the right hand takes
+    object_up_tolerance_deg: 30.0    # hand the object over upright, as the functional grasp was made and tested

@@ -15,6 +15,7 @@ import numpy as np
 
 from executive.blackboard.context import SkillContext
 from executive.blackboard.skill import Failed
+from skills.grasp.inhand import MIN_SEEN
 
 _local = threading.local()
 
@@ -26,6 +27,12 @@ class Kinematics:
     model: Any
     collision: Any
     points_key: int | None = None
+
+
+SEE_THROUGH_M = 0.03  # a depth reading this far behind an expected surface point sees through it
+HAND_EXCLUDE_M = 0.03  # depth points this close to a hand link frame are the hand, not the object
+SELF_FILTER_PAD_M = 0.0  # and points inside a hand's collision sphere (they overshoot the links by ~1 cm)
+LIMIT_SLACK_RAD = 1e-4  # measured or solved positions this close outside a limit are projected onto it
 
 
 def kinematics(ctx: SkillContext) -> Kinematics:
@@ -61,19 +68,83 @@ def transform_points(T: np.ndarray, points: np.ndarray) -> np.ndarray:
     return np.asarray(points) @ T[:3, :3].T + T[:3, 3]
 
 
+def _hand_regions(ctx: SkillContext, q: dict[str, float], side: str) -> tuple[np.ndarray, np.ndarray]:
+    """Centres (E, 3) and radii (E,) of the robot regions whose depth points are the hands, not the object:
+    the neighbourhood of ``side``'s hand link frames, and both hands' collision spheres (the closed fingers
+    sit where the object should be; the arms' spheres, up to 7 cm, are too coarse to filter with)."""
+    from skills.grasp.inhand import HAND_LINKS
+
+    kin = kinematics(ctx)
+    hand = np.array([kin.model.fk(q, link)[:3, 3] for link in HAND_LINKS[side]])
+    centres, radii = kin.collision.sphere_centers(kin.model.full_q(q))
+    hands = np.isin(np.asarray(kin.collision.spheres.group), ("left_hand", "right_hand"))
+    return (np.vstack([hand, centres[hands]]),
+            np.concatenate([np.full(len(hand), HAND_EXCLUDE_M), radii[hands] + SELF_FILTER_PAD_M]))
+
+
+def _cloud(frame: Any, min_z_world: float) -> np.ndarray:
+    from skills.grasp.inhand import depth_points_world
+
+    cloud = depth_points_world(frame.depth, frame.K, frame.T_world_camera)
+    return cloud[cloud[:, 2] > min_z_world]
+
+
 def object_seen_in_hand(ctx: SkillContext, q: dict[str, float], side: str, frame: Any, registration: Any,
                         T_world_object: np.ndarray, tol_m: float, min_z_world: float = -np.inf) -> int:
     """Depth points of ``frame`` on the registered surface placed at ``T_world_object``, not counting
-    the neighbourhood of ``side``'s hand links at ``q`` (the fingers touch the surface) nor points
-    at or below ``min_z_world`` [m]."""
-    from skills.grasp.inhand import HAND_LINKS, depth_points_world, surface_points_seen
+    the hands (:func:`_hand_regions`) nor points at or below ``min_z_world`` [m]."""
+    from skills.grasp.inhand import surface_points_seen
+
+    surface = transform_points(T_world_object, registration.mesh_in_object_frame().vertices)
+    exclude, radius = _hand_regions(ctx, q, side)
+    return surface_points_seen(_cloud(frame, min_z_world), surface, tol_m, exclude, radius)
+
+
+def points_near_hand(ctx: SkillContext, q: dict[str, float], side: str, frame: Any, radius_m: float,
+                     min_z_world: float = -np.inf) -> int:
+    """Depth points within ``radius_m`` of ``side``'s tool frame that are not the hands (something held)."""
+    from skills.grasp.inhand import outside_regions
 
     kin = kinematics(ctx)
+    tool = kin.model.fk(q, ctx.robot.frames["left_ee" if side == "left" else "right_palm_center"])[:3, 3]
+    cloud = _cloud(frame, min_z_world)
+    near = cloud[np.linalg.norm(cloud - tool, axis=1) < radius_m]
+    exclude, radius = _hand_regions(ctx, q, side)
+    return int(outside_regions(near, exclude, radius).sum())
+
+
+@dataclass(frozen=True)
+class ObjectEvidence:
+    """What a depth frame says about the object at an expected pose.
+
+    Attributes:
+        seen: observed points on the expected surface (the object is there).
+        seen_through: expected surface points the camera sees through (nothing is there).
+    """
+
+    seen: int
+    seen_through: int
+
+    @property
+    def present(self) -> bool:
+        return self.seen >= MIN_SEEN
+
+    @property
+    def absent(self) -> bool:
+        """Not there, and the view was clear enough to tell (not merely hidden by the robot)."""
+        return not self.present and self.seen_through >= MIN_SEEN
+
+
+def object_evidence(ctx: SkillContext, q: dict[str, float], side: str, frame: Any, registration: Any,
+                    T_world_object: np.ndarray, tol_m: float, min_z_world: float = -np.inf) -> ObjectEvidence:
+    """Points seen on the registered surface at ``T_world_object`` (see :func:`object_seen_in_hand`) and
+    surface points seen through (the camera sees past where the object should be)."""
+    from skills.grasp.inhand import surface_points_seen_through
+
+    seen = object_seen_in_hand(ctx, q, side, frame, registration, T_world_object, tol_m, min_z_world)
     surface = transform_points(T_world_object, registration.mesh_in_object_frame().vertices)
-    hand = np.array([kin.model.fk(q, link)[:3, 3] for link in HAND_LINKS[side]])
-    cloud = depth_points_world(frame.depth, frame.K, frame.T_world_camera)
-    cloud = cloud[cloud[:, 2] > min_z_world]
-    return surface_points_seen(cloud, surface, tol_m, hand, 0.03)
+    through = surface_points_seen_through(frame.depth, frame.K, frame.T_world_camera, surface, SEE_THROUGH_M)
+    return ObjectEvidence(seen, through)
 
 
 def object_box(registration: Any) -> tuple[np.ndarray, float]:
@@ -152,7 +223,14 @@ def _time_and_execute(ctx: SkillContext, path: np.ndarray, joints: tuple[str, ..
                       what: str) -> Failed | None:
     from skills.motion.timing import time_path
 
-    timed = time_path(path, joints, ctx.robot.limits)
+    lo = np.array([ctx.robot.limits[j].lower for j in joints])
+    hi = np.array([ctx.robot.limits[j].upper for j in joints])
+    over = np.maximum(lo - path, path - hi)
+    k, j = np.unravel_index(int(np.argmax(over)), over.shape)
+    if over[k, j] > LIMIT_SLACK_RAD:  # a planner or IK bug: report it as a typed failure with the evidence
+        return Failed("motion_plan_failed", f"{what}: waypoint {k} has {joints[j]} {over[k, j]:.2g} rad outside "
+                      "its position limits", {"joint": joints[j], "waypoint": int(k), "excess_rad": float(over[k, j])})
+    timed = time_path(np.clip(path, lo, hi), joints, ctx.robot.limits)
     if not timed.found:
         return Failed("motion_plan_failed", f"{what}: timing failed: {timed.reason}")
     return execute(ctx, timed.trajectory, cancel, what)

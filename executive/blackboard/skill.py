@@ -9,8 +9,10 @@ Lifecycle (py_trees):
 - ``update()``: RUNNING while the work runs; then writes outputs or a failure record.
 - ``terminate(INVALID)``: sets the cancel event (the work stops motions it started).
 
-``work`` returns :class:`Done` or :class:`Failed`; an unexpected exception becomes an
-``internal_error`` failure record, never a crash.
+``work`` returns :class:`Done` or :class:`Failed`; driver errors become their causes (a lost driver
+``driver_lost``, a silent or garbling one ``driver_timeout``, e-stop ``estop``, a refused goal
+``motion_execution_failed``); an unexpected exception becomes an ``internal_error`` failure record,
+never a crash.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Access, Status
 
-from drivers.errors import DriverLost, DriverTimeout, EStopActive, GoalRejected
+from drivers.errors import DecodeError, DriverLost, DriverTimeout, EStopActive, GoalRejected
 from executive.blackboard import keys
 from executive.blackboard.context import SkillContext
 from executive.blackboard.failures import FailureRecord
@@ -111,6 +113,8 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
             return Failed("estop", str(e))
         except GoalRejected as e:
             return Failed("motion_execution_failed", f"driver rejected the goal: {e}")
+        except DecodeError as e:  # garbled twice in a row (the client asks idempotent queries again)
+            return Failed("driver_timeout", f"no valid reply from the driver: {e}")
 
     def update(self) -> Status:
         assert self._future is not None

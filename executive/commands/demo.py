@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import socket
 import subprocess
 import sys
@@ -59,6 +60,7 @@ def wait_listening(proc: subprocess.Popen[bytes], port: int, timeout_s: float) -
 
 def stop_stand_in(proc: subprocess.Popen[bytes]) -> None:
     if proc.poll() is None:
+        proc.send_signal(signal.SIGCONT)  # a frozen stand-in (injected driver_freeze) must run to stop
         proc.terminate()
         try:
             proc.wait(timeout=10)

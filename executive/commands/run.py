@@ -30,6 +30,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--port", type=int, default=None, help=f"driver on tcp/127.0.0.1:PORT (default {DEFAULT_PORT})")
     where.add_argument("--connect", metavar="ENDPOINT", help="driver's zenoh endpoint, e.g. tcp/10.0.0.2:7447")
+    add_credential_arguments(parser, "executive")
+
+
+def add_credential_arguments(parser: argparse.ArgumentParser, user: str) -> None:
+    """``--user`` / ``--password-file`` for a secure router (``regrasp sim --secure``)."""
+    parser.add_argument("--user", default=None, help=f"zenoh user on a secure router (e.g. {user})")
+    parser.add_argument("--password-file", default=None, metavar="FILE",
+                        help="file holding the user's password on one line (with --user)")
+
+
+def credentials(args: argparse.Namespace) -> Any:
+    """The ``--user``/``--password-file`` pair as drivers.access.Credentials, or None (bad files: exit 2)."""
+    from drivers.access import credentials_from_files
+
+    return credentials_from_files(getattr(args, "user", None), getattr(args, "password_file", None))
 
 
 def check_common(args: argparse.Namespace) -> None:
@@ -68,6 +83,11 @@ def run(args: argparse.Namespace) -> int:
     from executive.session import RunOptions, run_task
 
     check_common(args)
+    injector = make_injector(args)
+    if injector is not None and injector.driver_specs():  # they act in the driver process, not here
+        raise InvalidInput(f"{', '.join(injector.driver_specs())} act in the driver: pass them to the driver "
+                           "(regrasp sim --inject ...) or use regrasp demo")
     options = RunOptions(connect=endpoint(args), category=args.category, tree=args.tree, seed=args.seed,
-                         record_dir=args.record_dir or None, quiet=args.quiet, injector=make_injector(args))
+                         record_dir=args.record_dir or None, quiet=args.quiet, injector=injector,
+                         credentials=credentials(args))
     return finish(args, run_task(options))

@@ -1,9 +1,18 @@
-"""``regrasp sim``: serve the PyBullet stand-in over zenoh until SIGINT/SIGTERM (DESIGN.md §5, §7)."""
+"""``regrasp sim``: serve the PyBullet stand-in over zenoh until SIGINT/SIGTERM (DESIGN.md §5, §7).
+
+``--secure`` makes the router admit only the users ``driver``, ``executive`` and ``monitor`` with
+their passwords and apply ``config/zenoh/access_control.json5`` (the monitor may only watch).
+Without ``--credentials FILE`` fresh random passwords are written under
+``runs/zenoh-credentials-<time>/`` (one ``<user>.password`` file per user for ``--password-file``).
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import time
+from pathlib import Path
 
 from drivers.serve import ServeSpec, serve_until_signal
 from drivers.server_params import ServerParams
@@ -29,6 +38,44 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rtf", type=float, default=None,
                         help="real-time factor while something moves (default: as fast as possible; 1 with --gui)")
     parser.add_argument("--no-shm", action="store_true", help="send images as plain bytes, not shared memory")
+    parser.add_argument("--inject", action="extend", nargs="+", default=[], metavar="FAULT",
+                        help="inject driver/stand-in faults NAME[@trigger][:probability], seeded by --seed")
+    parser.add_argument("--secure", action="store_true",
+                        help="admit only known users and apply config/zenoh/access_control.json5")
+    parser.add_argument("--credentials", default=None, metavar="FILE",
+                        help="with --secure: the lab's user:password file (default: fresh passwords under runs/)")
+
+
+def secure_credentials(args: argparse.Namespace) -> str | None:
+    """The router's user:password file: the lab's ``--credentials``, freshly generated, or None (open)."""
+    from drivers.access import generate_credentials, load_dictionary
+
+    if args.credentials is not None and not args.secure:
+        raise InvalidInput("--credentials FILE needs --secure")
+    if not args.secure:
+        return None
+    if args.credentials is not None:
+        load_dictionary(args.credentials)  # checked here: a bad file is bad input (exit 2)
+        return str(args.credentials)
+    folder = Path("runs") / f"zenoh-credentials-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}"
+    dictionary = generate_credentials(folder)
+    sys.stderr.write(f"regrasp sim: secure router; fresh passwords in {folder}/ (readable by you only): "
+                     f"regrasp run --user executive --password-file {folder}/executive.password, "
+                     f"regrasp watch --user monitor --password-file {folder}/monitor.password\n")
+    return str(dictionary)
+
+
+def driver_faults(texts: list[str]) -> tuple[str, ...]:
+    """The ``--inject`` specs, checked (unknown names and skill faults are bad input)."""
+    if not texts:
+        return ()
+    from executive.faults import FaultSpec
+
+    specs = [FaultSpec.parse(t) for t in texts]
+    skill = [s.name for s in specs if s.where == "skill"]
+    if skill:
+        raise InvalidInput(f"{', '.join(skill)} act in the executive's skills: pass them to regrasp run or demo")
+    return tuple(s.text for s in specs)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -38,16 +85,18 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInput(f"--rtf must be > 0, got {args.rtf}")
     listen = args.listen or loopback(args.port)
     rtf = args.rtf if args.rtf is not None else (1.0 if args.gui else None)
+    credentials_file = secure_credentials(args)
     from sim.world import TIMESTEP_S  # one driver step = one physics substep
 
     try:
-        params = ServerParams(dt_s=TIMESTEP_S, busy_rtf=rtf, shm=not args.no_shm)
+        params = ServerParams(dt_s=TIMESTEP_S, busy_rtf=rtf, shm=not args.no_shm, credentials_file=credentials_file)
     except ValueError as e:
         raise InvalidInput(str(e)) from e
     scene = {"category": args.category, "instance": args.instance or DEFAULT_INSTANCE[args.category],
              "yaw_deg": float(args.yaw), "seed": int(args.seed)}
     spec = ServeSpec(backend=SIM_BACKEND, backend_kwargs={"gui": bool(args.gui), "seed": int(args.seed)},
-                     port=args.port, listen=listen, params=params, scene=scene)
+                     port=args.port, listen=listen, params=params, scene=scene, faults=driver_faults(args.inject),
+                     fault_seed=int(args.seed))
     sys.stderr.write(f"regrasp sim: loading {scene['category']} {scene['instance']!r} "
                      f"(yaw {scene['yaw_deg']:g} deg, seed {scene['seed']})\n")
     def announce() -> None:

@@ -3,7 +3,9 @@
 Subscribes (as a zenoh client of the robot's router) to ``bt/snapshot`` with history, so the
 last snapshot arrives at once, and to the executive's liveliness token; draws the tree with
 rich, or with ``--once --json F`` writes one snapshot and exits. Read-only: it declares no
-publisher and sends no query.
+publisher and sends no query of its own (its advanced subscriber asks the snapshot cache). On a
+secure router (``regrasp sim --secure``) it connects as ``--user monitor --password-file F``,
+whose access control allows exactly this.
 """
 
 from __future__ import annotations
@@ -31,6 +33,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     where.add_argument("--connect", metavar="ENDPOINT", help="the robot's router, e.g. tcp/10.0.0.2:7447")
     parser.add_argument("--once", action="store_true", help="take one snapshot (write it with --json) and exit")
     parser.add_argument("--timeout", type=float, default=10.0, help="wait this long for a snapshot [s] (default 10)")
+    from executive.commands.run import add_credential_arguments
+
+    add_credential_arguments(parser, "monitor")
 
 
 def _endpoint(args: argparse.Namespace) -> str:
@@ -97,11 +102,16 @@ def run(args: argparse.Namespace) -> int:
         alive["executive"] = sample.kind == zenoh.SampleKind.PUT
         alive["seen"] = alive["seen"] or alive["executive"]
 
+    from executive.commands.run import credentials
+
     where = _endpoint(args)  # a malformed endpoint is bad input (exit 2)
+    creds = credentials(args)  # a missing or malformed password file too
+    conf = client_config(where, credentials=creds)
     try:
-        session = open_session(client_config(where), f"monitor of {where}")
-    except ZenohConfigError as e:  # well-formed but nobody there: the robot is not reachable
-        sys.stderr.write(f"regrasp watch: no robot router reachable at {where}: {str(e).splitlines()[0]}\n")
+        session = open_session(conf, f"monitor of {where}")
+    except ZenohConfigError as e:  # well-formed but nobody there (or the router refused the user)
+        who = f" as {creds.user!r} (or the password is wrong)" if creds else ""
+        sys.stderr.write(f"regrasp watch: no robot router reachable at {where}{who}: {str(e).splitlines()[0]}\n")
         return 1
     try:
         sub = zenoh.ext.declare_advanced_subscriber(

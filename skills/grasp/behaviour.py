@@ -90,11 +90,22 @@ class SupportiveGrasp(SkillBehaviour):
         if ctx.recorder is not None:
             ctx.recorder.save_image(f"lifted_{self.attempt():02d}", frame.rgb, frame.depth)
         # the table under the lifted object does not count
-        n_seen = actions.object_seen_in_hand(ctx, after, "left", frame, reg, T_world_ee @ T_ee_object,
-                                             LIFT_SEEN_TOL_M, min_z_world=robot.table.top_z + 0.02)
-        if n_seen < MIN_SEEN:
-            return Failed("grasp_missed", f"the camera sees only {n_seen} points of the object where the gripper "
-                          "should hold it", {"points": n_seen})
+        seen = actions.object_evidence(ctx, after, "left", frame, reg, T_world_ee @ T_ee_object, LIFT_SEEN_TOL_M,
+                                       min_z_world=robot.table.top_z + 0.02)
+        n_seen = seen.seen
+        if not seen.present:
+            # the gripper may hide the object from the head camera: it missed if the object is still seen where
+            # it lay, or if the camera sees through where it should hang; if it is hidden, the fingers' verdict
+            # stands (Observe looks again at the view pose)
+            n_left = actions.object_seen_in_hand(ctx, after, "left", frame, reg, reg.T_world_object, LIFT_SEEN_TOL_M,
+                                                 min_z_world=robot.table.top_z + 0.02)
+            if n_left >= MIN_SEEN:
+                return Failed("grasp_missed", f"the object is still where it lay ({n_left} points seen there, "
+                              f"{n_seen} in the gripper)", {"points": n_seen, "points_on_table": n_left})
+            if seen.absent:
+                return Failed("grasp_missed", f"the camera sees through where the object should hang "
+                              f"({seen.seen_through} points behind it, {n_seen} on it)",
+                              {"points": n_seen, "seen_through": seen.seen_through})
         executed = {"T_ee_object": T_ee_object, "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
                     "points_seen": n_seen, "closure": hold.closure, "radius_m": actions.object_box(reg)[1]}
         return Done({keys.EXECUTED_GRASP: executed},

@@ -78,22 +78,61 @@ def depth_points_world(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndar
 
 
 def surface_points_seen(points_world: np.ndarray, surface_world: np.ndarray, tol_m: float,
-                        exclude_world: np.ndarray | None = None, exclude_radius_m: float = 0.0) -> int:
+                        exclude_world: np.ndarray | None = None, exclude_radius_m: float | np.ndarray = 0.0) -> int:
     """How many observed points lie within ``tol_m`` of the expected object surface.
 
     Args:
         points_world: (N, 3) observed points [m].
         surface_world: (M, 3) points sampled on the object's surface where it should be [m].
         tol_m: distance to the surface that counts as seeing it [m].
-        exclude_world: (E, 3) robot points (hand frames) whose neighbourhood does not count [m].
-        exclude_radius_m: radius of those neighbourhoods [m].
+        exclude_world: (E, 3) centres of robot regions (hand frames, collision spheres) whose points do
+            not count: the robot's own surface lies next to where the object should be [m].
+        exclude_radius_m: radius of those regions, one for all or (E,) [m].
     """
     from scipy.spatial import cKDTree
 
     if len(points_world) == 0:
         return 0
     near = cKDTree(surface_world).query(points_world, k=1, distance_upper_bound=tol_m)[0] <= tol_m
-    if exclude_world is not None and len(exclude_world) and exclude_radius_m > 0:
-        d_robot = cKDTree(exclude_world).query(points_world, k=1)[0]
-        near &= d_robot > exclude_radius_m
+    if exclude_world is not None and len(exclude_world) and near.any():
+        idx = np.flatnonzero(near)
+        near[idx] = outside_regions(points_world[idx], exclude_world, exclude_radius_m)
     return int(near.sum())
+
+
+def outside_regions(points_world: np.ndarray, centres_world: np.ndarray, radius_m: float | np.ndarray) -> np.ndarray:
+    """(N,) mask of the points outside every sphere (``centres_world`` (E, 3), ``radius_m`` one or (E,)) [m]."""
+    points_world = np.asarray(points_world, dtype=float).reshape(-1, 3)
+    centres = np.asarray(centres_world, dtype=float).reshape(-1, 3)
+    if len(points_world) == 0 or len(centres) == 0:
+        return np.ones(len(points_world), dtype=bool)
+    radius = np.broadcast_to(np.asarray(radius_m, dtype=float), (len(centres),))
+    d = np.linalg.norm(points_world[:, None, :] - centres[None, :, :], axis=2)
+    return ~np.any(d <= radius[None, :], axis=1)
+
+
+def surface_points_seen_through(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
+                                surface_world: np.ndarray, behind_m: float) -> int:
+    """How many expected surface points the camera sees *through*: at their pixel the measured depth
+    lies more than ``behind_m`` behind them, so nothing is where they should be (free-space evidence
+    that the object is absent). Points hidden behind something nearer, off the image or without a
+    depth reading say nothing either way.
+
+    Args:
+        depth: (H, W) depth image [m] (NaN or 0 where missing).
+        K: (3, 3) intrinsics. T_world_camera: (4, 4) optical frame (z forward).
+        surface_world: (M, 3) points of the object's surface where it should be [m].
+        behind_m: margin behind the expected point that counts as seeing through [m].
+    """
+    R, t = T_world_camera[:3, :3], T_world_camera[:3, 3]
+    p = (np.asarray(surface_world, dtype=float) - t) @ R  # camera frame
+    p = p[p[:, 2] > 0.05]
+    if len(p) == 0:
+        return 0
+    u = np.round(K[0, 0] * p[:, 0] / p[:, 2] + K[0, 2]).astype(int)
+    v = np.round(K[1, 1] * p[:, 1] / p[:, 2] + K[1, 2]).astype(int)
+    h, w = depth.shape
+    inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    d = depth[v[inside], u[inside]].astype(float)
+    valid = np.isfinite(d) & (d > 0)
+    return int(np.sum(d[valid] > p[inside][valid, 2] + behind_m))

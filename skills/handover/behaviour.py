@@ -14,6 +14,7 @@ from skills.grasp.inhand import MIN_SEEN, fingers_hold
 
 RETREAT_M = 0.15
 SEEN_TOL_M = 0.015  # after the in-hand correction the object's pose is known to about a centimetre
+HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a little slip
 
 
 
@@ -21,7 +22,7 @@ class Handover(SkillBehaviour):
     """Execute the handover of the (refined) plan."""
 
     STAGE = "handover"
-    READS = (keys.PLAN, keys.REGISTRATION)
+    READS = (keys.PLAN, keys.REGISTRATION, keys.EXECUTED_GRASP)
 
     def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
         from skills.kinematics.collision import AllowedContact
@@ -56,9 +57,15 @@ class Handover(SkillBehaviour):
                                               allowed=touch))
         if failure:
             return failure
+        failure = self._still_held(inputs)
+        if failure:
+            return failure
         failure = actions.move_linear(ctx, "right", plan.f_star, cancel, "right hand approach", allowed=touch)
         if failure:
             return failure
+        if ctx.recorder is not None:
+            shot = ctx.client.capture(robot.camera.name)
+            ctx.recorder.save_image("handover_approached", shot.rgb, shot.depth)
         closed = actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
         hold = fingers_hold(closed.state.as_dict(), grasp.open_map(), grasp.closed_map(), closed.stalled)
         if ctx.recorder is not None:
@@ -90,10 +97,34 @@ class Handover(SkillBehaviour):
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
             ctx.recorder.save_image("handover_done", frame.rgb, frame.depth)
-        n_seen = actions.object_seen_in_hand(ctx, q_after, "right", frame, reg,
-                                             T_world_palm @ np.linalg.inv(T_object_palm), SEEN_TOL_M)
-        if n_seen < MIN_SEEN:
-            return Failed("functional_grasp_missed",
-                          f"the camera sees only {n_seen} points of the object where the right hand should hold it",
-                          {"points": n_seen})
-        return Done(feedback=f"functional grasp held (closure {after.closure:.2f}, {n_seen} points seen)")
+        seen = actions.object_evidence(ctx, q_after, "right", frame, reg, T_world_palm @ np.linalg.inv(T_object_palm),
+                                       SEEN_TOL_M, robot.table.top_z + 0.01)
+        if seen.absent and actions.points_near_hand(ctx, q_after, "right", frame, actions.object_box(reg)[1],
+                                                    robot.table.top_z + 0.01) < MIN_SEEN:
+            return Failed("functional_grasp_missed", f"the camera sees through where the right hand should hold the "
+                          f"object ({seen.seen_through} points behind it, {seen.seen} on it)",
+                          {"points": seen.seen, "seen_through": seen.seen_through})
+        view = f"{seen.seen} points seen" if seen.present else "hidden from the camera"
+        return Done(feedback=f"functional grasp held (closure {after.closure:.2f}, {view})")
+
+    def _still_held(self, inputs: dict[str, Any]) -> Failed | None:
+        """``object_dropped`` unless the camera sees the object in the left hand at the handover pose
+        (the fingers keep their stall positions when it slips out, so they cannot tell)."""
+        ctx = self.context
+        assert ctx is not None
+        q = actions.measured_q(ctx)
+        T_world_ee = actions.kinematics(ctx).model.fk(q, ctx.robot.frames["left_ee"])
+        frame = ctx.client.capture(ctx.robot.camera.name)
+        if ctx.recorder is not None:
+            ctx.recorder.save_image("handover_pose", frame.rgb, frame.depth)
+        seen = actions.object_evidence(ctx, q, "left", frame, inputs[keys.REGISTRATION],
+                                       T_world_ee @ inputs[keys.EXECUTED_GRASP]["T_ee_object"], HELD_TOL_M,
+                                       ctx.robot.table.top_z + 0.01)
+        radius = actions.object_box(inputs[keys.REGISTRATION])[1]
+        # hidden by the arms is not absent (the fingers' hold stands), nor is an object turned in the grasp
+        if seen.absent and actions.points_near_hand(ctx, q, "left", frame, radius, ctx.robot.table.top_z + 0.01) \
+                < MIN_SEEN:
+            return Failed("object_dropped", f"the camera sees through where the object should be in the left hand "
+                          f"at the handover pose ({seen.seen_through} points behind it, {seen.seen} on it)",
+                          {"points": seen.seen, "seen_through": seen.seen_through})
+        return None

@@ -21,7 +21,7 @@ from skills.kinematics.model import RobotModel
 from skills.kinematics.robot_config import load_robot_config
 from skills.motion.planner import plan_motion
 from skills.motion.timing import time_path
-from skills.observe.view_pose import compute_view_pose
+from skills.observe.view_pose import ViewPoseParams, compute_view_pose
 
 
 def _down(p: list[float]) -> np.ndarray:
@@ -88,21 +88,25 @@ def run(seed: int) -> dict[str, Any]:
     w, c, timed = _timed(lambda: time_path(best.path, best.joint_names, cfg.limits), 5)
     out["ruckig_timing"] = {"waypoints": len(best.path), "wall_s": w, "cpu_s": c,
                             "trajectory_duration_s": timed.trajectory.duration_s}
-    # view pose: holding an object after a top grasp
+    # view pose: holding an object after a top grasp; the closed-form family search and the
+    # numeric IK per candidate
     q_hold = robot.with_arm(robot.home, "left", robot.ik("left", _down([0.55, 0.2, 0.85])).q)
     vp: dict[str, Any] = {}
     for name, held in (("no_held_object", None), ("held_sphere_8cm", 0.08)):
         vcm = CollisionModel(robot)
         if held is not None:
             vcm.set_held_object(held, np.array([0.0, 0.0, 0.03]))
-        compute_view_pose(vcm, q_hold)
+        for method, params in (("family_search", ViewPoseParams()), ("ik_per_candidate",
+                                                                     ViewPoseParams(family_search=False))):
+            compute_view_pose(vcm, q_hold, params)
 
-        def once(model: CollisionModel = vcm) -> Any:
-            return compute_view_pose(model, q_hold)
+            def once(model: CollisionModel = vcm, p: ViewPoseParams = params) -> Any:
+                return compute_view_pose(model, q_hold, p)
 
-        w, c, res = _timed(once, 10)
-        vp[name] = {"found": res.found, "wall_s_median": w, "cpu_s_median": c,
-                    "candidates_tried": res.candidates_tried, "distance_to_fo": res.distance_to_fo}
+            w, c, res = _timed(once, 10)
+            vp.setdefault(name, {})[method] = {"found": res.found, "wall_s_median": w, "cpu_s_median": c,
+                                               "candidates_tried": res.candidates_tried, "ik_solves": res.ik_solves,
+                                               "distance_to_fo": res.distance_to_fo}
     out["view_pose"] = vp
     return out
 

@@ -183,11 +183,13 @@ def solve_ik(robot: RobotModel, arm: str, T_world_target: np.ndarray, frame: str
     rng = rng if rng is not None else np.random.default_rng(0)
     model, data = chain.model, s.data
     eye6 = np.eye(6)
+    lower, upper = chain.lower, chain.upper
+    p_goal = M_goal.translation
     solutions: list[np.ndarray] = []
     best = (math.inf, q_ref, math.inf, math.inf)
     seeds = 0
     for k in range(params.n_seeds):
-        q = q_ref.copy() if k == 0 else rng.uniform(chain.lower, chain.upper)
+        q = q_ref.copy() if k == 0 else rng.uniform(lower, upper)
         seeds += 1
         history: list[float] = []
         for it in range(params.max_iters):
@@ -195,7 +197,7 @@ def solve_ik(robot: RobotModel, arm: str, T_world_target: np.ndarray, frame: str
             M_tool = data.oMi[7] * M_last_tool
             M_err = M_tool.actInv(M_goal)
             err = pin.log6(M_err).vector  # (6,) in the tool frame
-            ep, er = float(np.linalg.norm(M_tool.translation - M_goal.translation)), float(np.linalg.norm(err[3:]))
+            ep, er = float(np.linalg.norm(M_tool.translation - p_goal)), float(np.linalg.norm(err[3:]))
             if ep < params.position_tol_m and er < params.rotation_tol_rad:
                 solutions.append(q.copy())
                 break
@@ -205,10 +207,10 @@ def solve_ik(robot: RobotModel, arm: str, T_world_target: np.ndarray, frame: str
             J = Ad_tool_last @ pin.getJointJacobian(model, data, 7, pin.LOCAL)
             J = pin.Jlog6(M_err.inverse()) @ J
             dq = J.T @ np.linalg.solve(J @ J.T + params.damping * eye6, err)
-            step = float(np.max(np.abs(dq)))
+            step = float(np.abs(dq).max())
             if step > params.max_step_rad:
                 dq *= params.max_step_rad / step
-            q = np.clip(q + dq, chain.lower, chain.upper)
+            q = np.minimum(np.maximum(q + dq, lower), upper)
         if not solutions or not np.array_equal(solutions[-1], q):
             pin.forwardKinematics(model, data, q)
             T_tool = (data.oMi[7] * M_last_tool).homogeneous

@@ -14,6 +14,13 @@ the rolls are sampled from it); each one is IK'd for the
 left arm and collision-checked, in that order, so the first feasible candidate is the
 feasible pose closest to f_o. ``skip`` / ``exclude`` return other feasible poses (for a
 retry when in-hand refinement failed at the first one).
+
+The candidates of one position and approach axis (a *family*) differ only in their roll about
+the tool z, which is the left arm's last joint alone when ``left_ee`` sits on its axis; for an
+S-R-S arm one closed-form configuration then serves the whole family, chosen as
+:mod:`skills.observe.families` explains, and each roll costs one collision check. The ranking
+is the same as with one numeric IK per candidate (the fallback for other arms), which needs one
+IK per candidate and reaches only the swivel its seed leads to.
 """
 
 from __future__ import annotations
@@ -24,12 +31,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
 from skills.errors import InvalidInput
 from skills.kinematics.collision import AllowedContact, CollisionModel
 from skills.kinematics.ik import IkParams, solve_ik
 from skills.kinematics.model import FullConfig
+from skills.observe.families import FamilySearch, roll_model, with_roll
 
 
 @dataclass(frozen=True)
@@ -47,7 +54,10 @@ class ViewPoseParams:
         roll_step_deg: roll sampling about the approach axis [deg].
         tilt_weight_m_per_rad: converts tilt into the distance used for ranking [m/rad].
         max_seconds: compute budget; the search stops (not found) when it is spent [s].
-        ik: IK parameters (few seeds: most candidates differ only slightly).
+        ik: numeric IK parameters (few seeds: most candidates differ only slightly).
+        family_search: one closed-form arm configuration per family, the rolls by the last
+            joint (module doc); False (or an arm that is not S-R-S): one numeric IK per
+            candidate. Either way the first feasible candidate in the ranking is returned.
     """
 
     d_min_m: float = 0.5
@@ -61,6 +71,7 @@ class ViewPoseParams:
     tilt_weight_m_per_rad: float = 0.2
     max_seconds: float = 0.2
     ik: IkParams = field(default_factory=lambda: IkParams(n_seeds=2, max_iters=20))
+    family_search: bool = True
 
     def __post_init__(self) -> None:
         if self.approach_sign not in (-1, 1):
@@ -86,9 +97,10 @@ class ViewPoseResult:
         q_left: (7,) left arm configuration [rad] (empty when not found).
         reason: empty on success.
         seconds: wall time [s].
-        candidates_tried: candidates IK'd (after exclusions and the held-object pre-check).
+        candidates_tried: candidates evaluated (after exclusions and the held-object pre-check).
         T_world_fo: (4, 4) the canonical pose f_o (roll from the current gripper).
         distance_to_fo: ranking distance of the chosen pose to f_o [m-equivalent].
+        ik_solves: IK queries run (numeric per candidate, or closed-form per family).
     """
 
     found: bool
@@ -99,14 +111,12 @@ class ViewPoseResult:
     candidates_tried: int
     T_world_fo: np.ndarray
     distance_to_fo: float = math.inf
+    ik_solves: int = 0
 
 
-def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
-    return np.array(pin.exp3(np.asarray(axis, dtype=float) * angle))
-
-
-def _candidates(p: ViewPoseParams, roll0: float) -> tuple[np.ndarray, np.ndarray]:
-    """Candidate parameters (M, 6) = (dx, dy, dz, tilt, azimuth, roll), sorted by cost (M,)."""
+def _candidates(p: ViewPoseParams, roll0: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Candidate parameters (M, 6) = (dx, dy, dz, tilt, azimuth, roll) sorted by cost, the costs
+    (M,) and the family (M,) of each (same position and approach axis: all but the roll)."""
     rolls = roll0 + np.radians(np.arange(0.0, 360.0, p.roll_step_deg))  # f_o keeps the current roll
     tilts: list[tuple[float, float]] = []
     for t in p.tilts_deg:
@@ -124,19 +134,30 @@ def _candidates(p: ViewPoseParams, roll0: float) -> tuple[np.ndarray, np.ndarray
     droll = np.abs((c[:, 5] - roll0 + math.pi) % (2 * math.pi) - math.pi)  # tie-break: smaller turn
     cost = np.linalg.norm(c[:, :3], axis=1) + p.tilt_weight_m_per_rad * c[:, 3]
     order = np.lexsort((droll, np.round(cost, 6)))
-    return c[order], cost[order]
+    family = np.arange(len(c)) // len(rolls)  # the roll is the last (fastest) grid index
+    return c[order], cost[order], family[order]
+
+
+def _T_cam_ee_many(rows: np.ndarray, p: ViewPoseParams) -> np.ndarray:
+    """``left_ee`` poses (N, 4, 4) in the camera frame of candidate rows (N, 6)."""
+    rows = np.asarray(rows, dtype=float).reshape(-1, 6)
+    R0 = np.diag([1.0, -1.0, -1.0]) if p.approach_sign < 0 else np.eye(3)  # tool z = sign * cam z
+    c, s = np.cos(rows[:, 5]), np.sin(rows[:, 5])
+    Rz = np.zeros((len(rows), 3, 3))
+    Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -s, s, c, 1.0
+    tilt, az = rows[:, 3], rows[:, 4]
+    K = np.zeros((len(rows), 3, 3))  # cross-product matrix of the tilt axis (cos az, sin az, 0)
+    K[:, 0, 2], K[:, 1, 2], K[:, 2, 0], K[:, 2, 1] = np.sin(az), -np.cos(az), -np.sin(az), np.cos(az)
+    R_tilt = np.eye(3) + np.sin(tilt)[:, None, None] * K + (1.0 - np.cos(tilt))[:, None, None] * (K @ K)
+    T = np.zeros((len(rows), 4, 4))
+    T[:, :3, :3] = R_tilt @ (R0 @ Rz)
+    T[:, :3, 3] = np.stack([rows[:, 0], rows[:, 1], p.distance_m + rows[:, 2]], axis=1)
+    T[:, 3, 3] = 1.0
+    return T
 
 
 def _T_cam_ee(row: np.ndarray, p: ViewPoseParams) -> np.ndarray:
-    dx, dy, dz, tilt, az, roll = row
-    R0 = np.diag([1.0, -1.0, -1.0]) if p.approach_sign < 0 else np.eye(3)  # tool z = sign * cam z
-    R = R0 @ _axis_angle(np.array([0.0, 0.0, 1.0]), roll)
-    if tilt:
-        R = _axis_angle(np.array([math.cos(az), math.sin(az), 0.0]), tilt) @ R
-    T = np.eye(4)
-    T[:3, :3] = R
-    T[:3, 3] = [dx, dy, p.distance_m + dz]
-    return T
+    return _T_cam_ee_many(row, p)[0]
 
 
 def _excluded(T: np.ndarray, exclude: Sequence[np.ndarray], radius_m: float, angle_rad: float) -> bool:
@@ -175,44 +196,63 @@ def compute_view_pose(cm: CollisionModel, q_current: FullConfig, params: ViewPos
         raise InvalidInput(f"skip must be >= 0, got {skip}")
     robot = cm.robot
     q_full = robot.full_q(q_current)
-    poses = robot.fk_many(q_full, ("camera", "left_ee"))
-    T_world_cam, T_world_ee_now = poses["camera"], poses["left_ee"]
+    ee = robot.default_frame("left")
+    poses = robot.fk_many(q_full, ("camera", ee))
+    T_world_cam, T_world_ee_now = poses["camera"], poses[ee]
     # current gripper roll about the approach axis, expressed like a candidate's roll
     R_cam_ee_now = T_world_cam[:3, :3].T @ T_world_ee_now[:3, :3]
     R0 = np.diag([1.0, -1.0, -1.0]) if p.approach_sign < 0 else np.eye(3)
     x_now = (R0.T @ R_cam_ee_now)[:, 0]
     roll0 = math.atan2(x_now[1], x_now[0])
-    rows, costs = _candidates(p, roll0)
+    rows, costs, family = _candidates(p, roll0)
     T_fo = T_world_cam @ _T_cam_ee(np.array([0, 0, 0, 0, 0, roll0]), p)
     idx = robot.group_indices("left")
     q_seed = q_full[idx]
     rng = rng if rng is not None else np.random.default_rng(0)
     exclude = [np.asarray(E, dtype=float) for E in exclude]
     angle = math.radians(exclude_angle_deg)
-    tried, feasible = 0, 0
-    for row, cost in zip(rows, costs, strict=True):
+    model = roll_model(cm, q_full) if p.family_search else None
+    search = FamilySearch(cm, model, q_full, allowed) if model is not None else None
+    solved: dict[int, tuple[np.ndarray, np.ndarray] | None] = {}  # family -> (q_arm, its R_world_ee)
+    tried, feasible, solves = 0, 0, 0
+    held = cm.held_object
+    chunk = 64  # candidate poses and the held object's pre-check are computed this many at a time
+    T_chunk, held_ok = np.zeros((0, 4, 4)), np.zeros(0, dtype=bool)
+    for k, (cost, fam) in enumerate(zip(costs.tolist(), family.tolist(), strict=True)):
         if time.perf_counter() - t0 > p.max_seconds:
             return ViewPoseResult(False, T_fo, np.zeros(0), f"no feasible view pose within {p.max_seconds:.2f} s "
-                                  f"({tried} candidates tried)", time.perf_counter() - t0, tried, T_fo)
-        T = T_world_cam @ _T_cam_ee(row, p)
-        if exclude and _excluded(T, exclude, exclude_radius_m, angle):
+                                  f"({tried} candidates tried)", time.perf_counter() - t0, tried, T_fo,
+                                  ik_solves=solves + (search.solves if search else 0))
+        if k % chunk == 0:
+            T_chunk = T_world_cam @ _T_cam_ee_many(rows[k:k + chunk], p)
+            held_ok = np.ones(len(T_chunk), dtype=bool)
+            if held is not None and cm.params.held_vs_world:  # the object's place needs no IK
+                centres = T_chunk[:, :3, :3] @ held[1] + T_chunk[:, :3, 3]
+                held_ok = cm.world_clearance(centres, held[0]) >= cm.params.world_margin_m
+        T = T_chunk[k % chunk]
+        if not held_ok[k % chunk] or (exclude and _excluded(T, exclude, exclude_radius_m, angle)):
             continue
-        held = cm.held_object
-        if held is not None and cm.params.held_vs_world:  # the object's place needs no IK
-            c = T[:3, :3] @ held[1] + T[:3, 3]
-            if float(cm.world_clearance(c[None], held[0])[0]) < cm.params.world_margin_m:
-                continue
         tried += 1
-        r = solve_ik(robot, "left", T, q_ref=q_seed, params=p.ik, rng=rng, q_full=q_full)
-        if not r.found:
-            continue
-        q_seed = r.q  # neighbouring candidates converge fast from a neighbouring solution
-        q_try = q_full.copy()
-        q_try[idx] = r.q
-        if not cm.is_free(q_try, allowed):
+        if search is None:  # one numeric IK per candidate
+            solves += 1
+            r = solve_ik(robot, "left", T, q_ref=q_seed, params=p.ik, rng=rng, q_full=q_full)
+            if not r.found:
+                continue
+            q_seed = q_arm = r.q  # neighbouring candidates converge fast from a neighbouring solution
+        else:
+            if fam not in solved:
+                solved[fam] = search.arm_for(T)
+            base = solved[fam]
+            turned = None if base is None else with_roll(base[0], base[1], T, search.model.arm)
+            if turned is None:
+                continue
+            q_arm = turned
+        if not cm.is_free(robot.with_arm(q_full, "left", q_arm), allowed):
             continue
         if feasible == skip:
-            return ViewPoseResult(True, T, r.q, "", time.perf_counter() - t0, tried, T_fo, float(cost))
+            return ViewPoseResult(True, T, q_arm, "", time.perf_counter() - t0, tried, T_fo, float(cost),
+                                  solves + (search.solves if search else 0))
         feasible += 1
     return ViewPoseResult(False, T_fo, np.zeros(0), f"no feasible view pose among {tried} candidates",
-                          time.perf_counter() - t0, tried, T_fo)
+                          time.perf_counter() - t0, tried, T_fo, ik_solves=solves + (search.solves if search else 0))
+

@@ -235,7 +235,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
                   collision: CollisionModel, params: HandoverParams | None = None,
                   rng: np.random.Generator | None = None, T_world_object: np.ndarray | None = None,
                   object_radius_m: float | None = None, object_center_world: np.ndarray | None = None,
-                  q_base: np.ndarray | None = None, object_points_world: np.ndarray | None = None) -> HandoverPlan:
+                  q_base: np.ndarray | None = None, object_points_world: np.ndarray | None = None,
+                  functional_point_world: np.ndarray | None = None) -> HandoverPlan:
     """Algorithm 1: the best handover h* = (q*, f*) over supportive grasps and sampled T_j.
 
     Args:
@@ -255,6 +256,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
             at the current pose, world [m]; when given they replace the bounding sphere: they
             move rigidly with the left gripper and are checked against the right arm's and
             hand's spheres (the right hand may touch near f) and the static world's EDT.
+        functional_point_world: (3,) the functional point at the current pose [m]; with
+            ``params.min_functional_distance_m`` > 0, grasps closer to it are skipped.
 
     Returns:
         HandoverPlan; ``found=False`` with reason ``handover_infeasible: ...`` and rejection
@@ -277,6 +280,11 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     for i, (T_q, T_pre) in enumerate(poses[: params.max_grasps]):
         if np.linalg.norm(T_q[:3, 3] - T_f[:3, 3]) < params.min_hand_distance_m:
             s.rejected["hands_too_close"] += 1
+            continue
+        to_point = np.inf if functional_point_world is None else \
+            float(np.linalg.norm(T_q[:3, 3] - np.asarray(functional_point_world, float)))
+        if to_point < params.min_functional_distance_m:
+            s.rejected["blocks_functional"] += 1
             continue
         joints = _check_grasp(s, T_q, T_pre)
         if joints is None:

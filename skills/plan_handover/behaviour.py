@@ -31,7 +31,8 @@ class PlanHandover(SkillBehaviour):
         plan = plan_handover(grasps.grasps, reg.T_world_palm_functional, kin.model, kin.collision, params,
                              T_world_object=reg.T_world_object,
                              object_points_world=np.asarray(reg.deformed_mesh.vertices),
-                             q_base=kin.model.full_q(actions.measured_q(ctx)))
+                             q_base=kin.model.full_q(actions.measured_q(ctx)),
+                             functional_point_world=reg.functional_point_world)
         components = {"handover_pose_computation": plan.seconds}
         if not plan.found:
             return Failed("handover_infeasible", plan.reason, {"rejected": plan.rejected,

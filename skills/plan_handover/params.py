@@ -14,7 +14,8 @@ from skills.errors import InvalidInput
 
 HANDOVER_INFEASIBLE = "handover_infeasible"
 # why grasps (first four) and handover candidates (the rest) were rejected
-REJECT_KEYS = ("hands_too_close", "grasp_infeasible", "grasp_collision", "pregrasp_infeasible", "pregrasp_collision",
+REJECT_KEYS = ("hands_too_close", "blocks_functional", "grasp_infeasible", "grasp_collision", "pregrasp_infeasible",
+               "pregrasp_collision",
                "reach_left", "reach_right", "ik_left", "ik_right", "collision")
 
 
@@ -48,6 +49,9 @@ class HandoverParams:
         min_hand_distance_m: supportive grasps whose centre lies closer than this to the functional
             palm position are skipped: the object moves in the gripper when it closes, and a
             supportive grasp next to the functional one then leaves no room for the right hand [m].
+        min_functional_distance_m: supportive grasps whose centre lies closer than this to the
+            functional point (the trigger, the handle) are skipped: the right hand closes there, and a
+            gripper next to it blocks the functional grasp or is pushed off by it [m].
         seed: seed of the transform sampler and the IK seeds.
     """
 
@@ -69,11 +73,13 @@ class HandoverParams:
     local_angle_rad: float = math.radians(30.0)
     object_up_tolerance_deg: float | None = None
     min_hand_distance_m: float = 0.0
+    min_functional_distance_m: float = 0.0
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if not self.min_hand_distance_m >= 0.0:
-            raise InvalidInput(f"HandoverParams.min_hand_distance_m must be >= 0, got {self.min_hand_distance_m}")
+        for name in ("min_hand_distance_m", "min_functional_distance_m"):
+            if not getattr(self, name) >= 0.0:
+                raise InvalidInput(f"HandoverParams.{name} must be >= 0, got {getattr(self, name)}")
         if self.object_up_tolerance_deg is not None and not 0.0 <= self.object_up_tolerance_deg <= 180.0:
             raise InvalidInput(f"HandoverParams.object_up_tolerance_deg must lie in [0, 180], "
                                f"got {self.object_up_tolerance_deg}")

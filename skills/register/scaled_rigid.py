@@ -73,7 +73,8 @@ def register_scaled_rigid(points_world: np.ndarray, T_world_object_init: np.ndar
         scale_init: (3,) initial per-axis scale (e.g. ``ObjectObservation.model_scale``); ones if None.
 
     Returns:
-        A Registration; ``found=False`` with cause ``registration_diverged`` on a poor fit
+        A Registration (its functional palm pose keeps the canonical palm-to-point offset rigidly: the
+        hand is not scaled); ``found=False`` with cause ``registration_diverged`` on a poor fit
         (residual or score past their thresholds, or a scale factor at its bound).
     """
     t_start = time.perf_counter()
@@ -145,9 +146,11 @@ def register_scaled_rigid(points_world: np.ndarray, T_world_object_init: np.ndar
     warp = scaled_rigid_warp(T_world_object, s)
     deformed = canonical_mesh.copy()
     deformed.vertices = warp(np.asarray(canonical_mesh.vertices, dtype=float))
+    # the hand does not deform with the object: the palm keeps its canonical offset (object axes) from
+    # the functional point, and the point itself goes through the warp (the index finds the trigger)
     T_world_palm = np.eye(4)
     T_world_palm[:3, :3] = R @ T_object_palm[:3, :3]
-    T_world_palm[:3, 3] = warp(T_object_palm[:3, 3])
+    T_world_palm[:3, 3] = warp(functional_point_object) + R @ (T_object_palm[:3, 3] - functional_point_object)
     d = surface_distances(deformed, points_world)
     score = float(np.mean(d < params.inlier_m))
     residual = float(np.sqrt(np.mean(np.minimum(d, params.max_correspondence_m) ** 2)))

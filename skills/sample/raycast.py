@@ -1,6 +1,10 @@
-"""Vectorised ray-triangle intersection (Moller-Trumbore) with bounding-sphere pruning.
+"""Segment casts against a triangle mesh: Embree's BVH (open3d) finds the face, float64 the distance.
 
-Used to find where closing fingers first touch the mesh. Rays are finite segments.
+Used to find where closing fingers first touch the mesh. Rays are finite segments. open3d's
+:class:`~open3d.t.geometry.RaycastingScene` traces in float32, so the mesh goes in relative to
+its centroid (keeps the float32 error near 1e-8 m at object scale) and the hit distance is then
+recomputed in float64 on the plane of the hit face (exact to rounding, and the segment end test
+``t <= max_t`` is made on that value). Building and casting run on one thread.
 """
 
 from __future__ import annotations
@@ -8,6 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import open3d as o3d
+
+CAST_THREADS = 1  # a few thousand rays take ~0.2 ms on one core; more threads only contend on a shared CPU
 
 
 @dataclass(frozen=True)
@@ -22,7 +29,8 @@ class RayHits:
 
 
 class MeshRaycaster:
-    """Triangle mesh prepared for many segment casts.
+    """Triangle mesh prepared for many segment casts (the BVH is built once, here; casts from
+    several threads may share it).
 
     Args:
         vertices: (V, 3) vertices [m].
@@ -30,20 +38,22 @@ class MeshRaycaster:
     """
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray) -> None:
-        tri = np.asarray(vertices, float)[np.asarray(faces, int)]  # (F, 3, 3)
+        vertices = np.asarray(vertices, dtype=float)
+        faces = np.asarray(faces, dtype=np.int64)
+        tri = vertices[faces]  # (F, 3, 3)
         self.v0 = tri[:, 0]
-        self.e1 = tri[:, 1] - tri[:, 0]
-        self.e2 = tri[:, 2] - tri[:, 0]
-        centre = tri.mean(axis=1)  # (F, 3) bounding-sphere centres (centroid)
-        self.radius = np.linalg.norm(tri - centre[:, None], axis=2).max(axis=1)  # (F,)
-        self.offset = centre.mean(axis=0)  # pruning works relative to the mesh (less cancellation)
-        self.center = centre - self.offset
-        self.lo = tri.min(axis=1)
-        self.hi = tri.max(axis=1)
-        self.center_sq = np.einsum("ij,ij->i", self.center, self.center)
-        n = np.cross(self.e1, self.e2)
+        n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         norm = np.linalg.norm(n, axis=1, keepdims=True)
         self.normals = n / np.where(norm > 0, norm, 1.0)  # (F, 3) by winding; orientation not trusted
+        self.offset = vertices.mean(axis=0)  # the scene is built relative to it (float32 precision)
+        self._scene = o3d.t.geometry.RaycastingScene(nthreads=1)
+        # (V, 3) / (F, 3) buffers the tensors share; kept alive with the scene
+        self._buffers = (np.ascontiguousarray(vertices - self.offset, dtype=np.float32),
+                         np.ascontiguousarray(faces, dtype=np.uint32))
+        self._scene.add_triangles(*(o3d.core.Tensor.from_numpy(b) for b in self._buffers))
+        # the BVH is built on the first cast: build it here, so that threads sharing a cached
+        # caster only ever query it
+        self._scene.cast_rays(o3d.core.Tensor.from_numpy(np.array([[0, 0, 0, 0, 0, 1]], dtype=np.float32)), nthreads=1)
 
     def cast(self, origins: np.ndarray, directions: np.ndarray, max_t: np.ndarray | float) -> RayHits:
         """First intersection of each segment ``origin + t * direction``, 0 <= t <= max_t.
@@ -51,54 +61,24 @@ class MeshRaycaster:
         Args:
             origins: (R, 3) [m]. directions: (R, 3) unit vectors. max_t: (R,) or scalar [m].
         """
-        origins = np.asarray(origins, float)
-        directions = np.asarray(directions, float)
+        origins = np.asarray(origins, dtype=float).reshape(-1, 3)
+        directions = np.asarray(directions, dtype=float).reshape(-1, 3)
         R = len(origins)
-        max_t = np.broadcast_to(np.asarray(max_t, float), (R,))
-        # prune with each face's bounding sphere: distance of its centre to the ray's line and
-        # position along the segment, all pairs at once through matrix products (R, F)
-        ends = origins + directions * max_t[:, None]
-        seg_lo = np.minimum(origins, ends) - 1e-9
-        seg_hi = np.maximum(origins, ends) + 1e-9
-        best_t = np.full(R, np.inf)
-        best_f = np.full(R, -1, dtype=int)
-        chunk = max(1, 4_000_000 // max(len(self.v0), 1))
-        for s in range(0, R, chunk):
-            sl = slice(s, min(R, s + chunk))
-            o, d = origins[sl] - self.offset, directions[sl]
-            along = self.center @ d.T - np.einsum("ij,ij->i", o, d)[None]  # (F, r): (c - o) . d
-            dist2 = (self.center_sq[:, None] - 2.0 * (self.center @ o.T) + np.einsum("ij,ij->i", o, o)[None]
-                     - along ** 2)
-            rad = self.radius[:, None]
-            near = (dist2 <= (rad + 1e-6) ** 2) & (along >= -rad) & (along <= max_t[sl][None] + rad)
-            fi, ri = np.nonzero(near)
-            ri = ri + s
-            # then each face's bounding box against the segment's (catches long slivers)
-            box = np.all((self.lo[fi] <= seg_hi[ri]) & (self.hi[fi] >= seg_lo[ri]), axis=1)
-            fi, ri = fi[box], ri[box]
-            if len(ri) == 0:
-                continue
-            d = directions[ri]
-            e1, e2 = self.e1[fi], self.e2[fi]
-            p = np.cross(d, e2)
-            det = np.einsum("ij,ij->i", e1, p)
-            good = np.abs(det) > 1e-14
-            inv = 1.0 / np.where(good, det, 1.0)
-            tv = origins[ri] - self.v0[fi]
-            u = np.einsum("ij,ij->i", tv, p) * inv
-            q = np.cross(tv, e1)
-            v = np.einsum("ij,ij->i", d, q) * inv
-            t = np.einsum("ij,ij->i", e2, q) * inv
-            good &= (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9) & (t >= 0) & (t <= max_t[ri])
-            ri, fi, t = ri[good], fi[good], t[good]
-            order = np.lexsort((t, ri))
-            ri, fi, t = ri[order], fi[order], t[order]
-            first = np.ones(len(ri), bool)
-            first[1:] = ri[1:] != ri[:-1]
-            ri, fi, t = ri[first], fi[first], t[first]
-            better = t < best_t[ri]
-            best_t[ri[better]] = t[better]
-            best_f[ri[better]] = fi[better]
-        hit = best_f >= 0
-        points = origins + directions * np.where(hit, best_t, 0.0)[:, None]
-        return RayHits(hit, best_t, best_f, points)
+        max_t = np.broadcast_to(np.asarray(max_t, dtype=float), (R,))
+        rays = np.empty((R, 6), dtype=np.float32)  # (R, 6): origin relative to the offset, direction
+        rays[:, :3] = origins - self.offset
+        rays[:, 3:] = directions
+        found = self._scene.cast_rays(o3d.core.Tensor.from_numpy(rays), nthreads=CAST_THREADS)
+        face = found["primitive_ids"].numpy().astype(np.int64)
+        hit = np.isfinite(found["t_hit"].numpy())
+        face = np.where(hit, face, -1)
+        # float64 distance on the hit face's plane
+        f = np.maximum(face, 0)
+        nrm = self.normals[f]
+        denom = np.einsum("ij,ij->i", directions, nrm)
+        t = np.einsum("ij,ij->i", self.v0[f] - origins, nrm) / np.where(np.abs(denom) > 1e-12, denom, 1.0)
+        hit &= (np.abs(denom) > 1e-12) & (t >= 0.0) & (t <= max_t)
+        t = np.where(hit, t, np.inf)
+        face = np.where(hit, face, -1)
+        points = origins + directions * np.where(hit, t, 0.0)[:, None]
+        return RayHits(hit, t, face, points)

@@ -8,8 +8,12 @@ and double them by a 180 deg turn about the approach axis.
 
 from __future__ import annotations
 
+import hashlib
 import math
+import threading
 import time
+from collections import OrderedDict
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -24,6 +28,7 @@ from skills.sample.render import render_depth, virtual_cameras
 
 CLOSE_MARGIN_M = 0.01  # fingers start this far outside the widest opening [m]
 MAX_SCORED_BATCHES = 4  # n_ranked-sized batches scored at most while min_count is not reached
+MESH_CACHE_SIZE = 4  # meshes whose per-mesh work is kept (a retry samples the same mesh again)
 
 
 def _mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -53,6 +58,95 @@ def _centre_and_radius(mesh: Any, vertices: np.ndarray) -> tuple[np.ndarray, flo
         com = np.asarray(centroid, float) if centroid is not None else vertices.mean(axis=0)
     rho = float(np.linalg.norm(vertices - com, axis=1).max())
     return com, max(rho, 1e-3)
+
+
+@dataclass(frozen=True)
+class MeshData:
+    """Per-mesh work of the sampler, shared by every sampling of a mesh with the same content.
+
+    Attributes:
+        key: digest of the vertices and faces (the cache key).
+        vertices: (V, 3) [m]. faces: (F, 3).
+        caster: the mesh prepared for segment casts (BVH).
+        com: (3,) torque origin of the quality metric [m]. rho: torque scale [m].
+    """
+
+    key: bytes
+    vertices: np.ndarray
+    faces: np.ndarray
+    caster: MeshRaycaster
+    com: np.ndarray
+    rho: float
+
+
+_mesh_cache: OrderedDict[bytes, MeshData] = OrderedDict()
+_mesh_cache_lock = threading.Lock()
+
+
+def mesh_data(mesh: Any) -> MeshData:
+    """The per-mesh work for ``mesh`` (checked), from a small LRU cache keyed by the mesh content:
+    a mesh with other vertices or faces (a new registration) gets its own entry.
+
+    Raises:
+        InvalidInput: the mesh is not a usable triangle mesh.
+    """
+    vertices, faces = _mesh_arrays(mesh)
+    vertices, faces = vertices.copy(), faces.copy()  # the caller may change its mesh in place later
+    vertices.setflags(write=False)
+    faces.setflags(write=False)
+    h = hashlib.blake2b(digest_size=16)
+    for a in (vertices, faces):
+        h.update(str(a.shape).encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    key = h.digest()
+    with _mesh_cache_lock:
+        found = _mesh_cache.get(key)
+        if found is not None:
+            _mesh_cache.move_to_end(key)
+            return found
+    com, rho = _centre_and_radius(mesh, vertices)
+    data = MeshData(key, vertices, faces, MeshRaycaster(vertices, faces), com, rho)
+    with _mesh_cache_lock:
+        _mesh_cache[key] = data
+        while len(_mesh_cache) > MESH_CACHE_SIZE:
+            _mesh_cache.popitem(last=False)
+    return data
+
+
+def clear_mesh_cache() -> None:
+    """Forget every cached mesh."""
+    with _mesh_cache_lock:
+        _mesh_cache.clear()
+
+
+def _spread_order(xy: np.ndarray, separation_m: float, limit: int) -> tuple[np.ndarray, int]:
+    """Scoring order (N,) of candidates given best first with their grasp centres ``xy`` (N, 2),
+    and the size of its first round.
+
+    Rounds of greedy picks at least ``separation_m`` apart (horizontally), each round in the
+    given order: the first round holds the best candidate of every neighbourhood, the next one
+    the runners-up; after ``limit`` picks the rest follow in the given order. The quality is
+    computed in this order, so the first batch holds candidates the separated selection can all
+    take."""
+    n = len(xy)
+    if n == 0 or separation_m <= 0.0:
+        return np.arange(n), n
+    close = np.sum((xy[:, None, :] - xy[None, :, :]) ** 2, axis=2) < separation_m ** 2  # (N, N)
+    out: list[int] = []
+    first_round = 0
+    left = np.ones(n, dtype=bool)
+    limit = min(n, limit)
+    while len(out) < limit:  # one round
+        free = left.copy()
+        while len(out) < limit:
+            i = int(np.argmax(free))
+            if not free[i]:
+                break
+            out.append(i)
+            left[i] = False
+            free &= ~close[i]
+        first_round = first_round or len(out)
+    return np.concatenate([np.asarray(out, dtype=int), np.flatnonzero(left)]), first_round
 
 
 def _candidates(vertices: np.ndarray, faces: np.ndarray, caster: MeshRaycaster, params: SampleParams,
@@ -180,8 +274,8 @@ def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
     t0 = time.perf_counter()
     params = params or SampleParams()
     rng = rng if rng is not None else np.random.default_rng(params.seed)
-    vertices, faces = _mesh_arrays(mesh)
-    caster = MeshRaycaster(vertices, faces)
+    data = mesh_data(mesh)
+    vertices, faces, caster = data.vertices, data.faces, data.caster
     centres, axes, approaches, details = _candidates(vertices, faces, caster, params, rng)
 
     def fail(why: str, n_cand: int = 0) -> SampleResult:
@@ -200,10 +294,15 @@ def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
     details["mesh_antipodal"] = len(idx)
     if len(idx) == 0:
         return fail("no image pair is antipodal on the mesh within the gripper width")
-    # rank by force-closure margin, score the best n_ranked by robust epsilon; score further
-    # batches only while fewer than min_count separated grasps are found
+    # rank by force-closure margin, spread out (the best of every neighbourhood first), score
+    # n_ranked at a time by robust epsilon; further batches only while fewer than min_count
+    # separated grasps are found, up to one batch past the neighbourhoods' best (the runners-up
+    # of a region too small for min_count separated grasps cannot add many)
     order = idx[np.argsort(-margin[idx], kind="stable")]
-    com, rho = _centre_and_radius(mesh, vertices)
+    spread, n_first = _spread_order(contacts.centre[order, :2], params.separation_m,
+                                    (MAX_SCORED_BATCHES + 1) * params.n_ranked)
+    order = order[spread]
+    com, rho = data.com, data.rho
     scored = np.zeros(0, dtype=int)
     quality = np.zeros(0)
     chosen: list[int] = []
@@ -213,7 +312,8 @@ def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
         q_b = _robust_quality(caster, sub, sub.centre, axes[batch], approaches[batch], com, rho, params, rng)
         scored, quality = np.concatenate([scored, batch]), np.concatenate([quality, q_b])
         chosen = _select(contacts.centre[scored], quality, params)
-        if len(chosen) >= params.min_count or start >= MAX_SCORED_BATCHES * params.n_ranked:
+        if len(chosen) >= params.min_count or len(scored) >= n_first + params.n_ranked \
+                or start >= MAX_SCORED_BATCHES * params.n_ranked:
             break
     details["scored"] = len(scored)
     details["force_closure"] = int((quality > 0.0).sum())

@@ -90,9 +90,15 @@ def test_two_servers_on_two_ports_do_not_see_each_other() -> None:
             np.testing.assert_array_equal(positions(b.joint_state(), LEFT), q_b)  # b never moved
             # each client sees exactly one driver token and one joint-state publisher
             for c in (a, b):
-                assert c._session is not None
-                tokens = list(c._session.liveliness().get(c.keys.alive_driver, timeout=1.0))
-                assert len(tokens) == 1
+                assert c._session is not None and c.driver_alive
+                # the tokens alive now, by a liveliness subscriber with history (a liveliness get to the
+                # router sometimes comes back empty in zenoh 1.10 although the token is alive)
+                seen: list[str] = []
+                sub = c._session.liveliness().declare_subscriber(c.keys.alive_driver, history=True,
+                                                                 handler=lambda s, o=seen: o.append(str(s.key_expr)))
+                time.sleep(0.5)
+                sub.undeclare()
+                assert len(seen) == 1
 
 
 def test_a_client_without_a_driver_fails_with_driver_lost() -> None:

@@ -138,10 +138,24 @@ def test_canonical_spray_grasp_puts_the_index_on_the_trigger() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="the side grasp of the spray bottle is marginal: after the fixture "
-                   "lets go the bottle swings or slips in the hand, the index tip ends 2-3 cm from the "
-                   "trigger point (15 mm needed) or the bottle drops, depending on sub-millimetre changes")
 def test_canonical_spray_grasp_is_functional() -> None:
     out = _outcome("spray_bottle")
-    assert out.held
+    assert out.held and out.lift_m > 0.09
+    assert out.tip_error_m <= 0.015
     assert out.functional_success("spray_bottle")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("offset_m", [(0.004, 0.0, 0.0), (0.0, 0.0, -0.004)])
+def test_spray_grasp_survives_a_few_millimetres_of_pose_error(offset_m: tuple[float, float, float]) -> None:
+    """The palm placed 4 mm off (along the object x / z axes: what registration leaves) still ends functional."""
+    import dataclasses
+
+    cat = load_category("spray_bottle")
+    T = cat.grasp.T_object_palm.copy()
+    T[:3, 3] += offset_m
+    cat = dataclasses.replace(cat, grasp=dataclasses.replace(cat.grasp, T_object_palm=T))
+    T_world = np.eye(4)
+    T_world[:3, 3] = POSES["spray_bottle"]
+    out = run_scripted_grasp(cat, T_world)
+    assert out.functional_success("spray_bottle"), out

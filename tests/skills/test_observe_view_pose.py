@@ -11,6 +11,7 @@ from skills.errors import InvalidInput
 from skills.kinematics.collision import CollisionModel
 from skills.kinematics.model import RobotModel
 from skills.kinematics.robot_config import load_robot_config
+from skills.observe.families import contact_fixed, folded, roll_model
 from skills.observe.view_pose import ViewPoseParams, compute_view_pose
 
 CFG = load_robot_config()
@@ -24,12 +25,16 @@ def cm() -> CollisionModel:
     return model
 
 
-def _holding() -> np.ndarray:
-    """The left arm just after a top grasp above the table."""
+def _down(p: list[float]) -> np.ndarray:
     T = np.eye(4)
     T[:3, :3] = np.diag([1.0, -1.0, -1.0])
-    T[:3, 3] = [0.55, 0.2, 0.85]
-    r = MODEL.ik("left", T)
+    T[:3, 3] = p
+    return T
+
+
+def _holding() -> np.ndarray:
+    """The left arm just after a top grasp above the table."""
+    r = MODEL.ik("left", _down([0.55, 0.2, 0.85]))
     assert r.found
     return MODEL.with_arm(MODEL.home, "left", r.q)
 
@@ -92,3 +97,50 @@ def test_bad_parameters_raise() -> None:
         ViewPoseParams(approach_sign=0)
     with pytest.raises(InvalidInput):
         ViewPoseParams(depth_offsets_m=(-0.2,))
+
+
+@pytest.mark.parametrize(("radius", "centre"), [(0.08, (0.0, 0.0, 0.03)), (0.12, (0.0, 0.0, 0.06)),
+                                                (0.10, (0.03, 0.0, 0.05))])
+def test_family_search_is_at_least_as_close_as_one_ik_per_candidate(radius: float, centre: tuple) -> None:
+    held = CollisionModel(MODEL)
+    held.set_held_object(radius, np.array(centre))  # off the axis in the last case: it turns with the roll
+    q = _holding()
+    per_candidate = compute_view_pose(held, q, ViewPoseParams(family_search=False, max_seconds=5.0))
+    family = compute_view_pose(held, q, ViewPoseParams(max_seconds=5.0))
+    assert per_candidate.found and family.found
+    assert family.distance_to_fo <= per_candidate.distance_to_fo + 1e-12
+    assert family.ik_solves < per_candidate.ik_solves  # one closed-form IK per family, not per candidate
+    q_view = MODEL.with_arm(q, "left", family.q_left)
+    np.testing.assert_allclose(MODEL.fk(q_view, "left_ee"), family.T_world_ee, atol=1e-9)  # closed form: exact
+    assert held.is_free(q_view)
+
+
+def test_the_roll_model_knows_which_contacts_every_roll_shares() -> None:
+    free_cm = CollisionModel(MODEL)
+    model = roll_model(free_cm, MODEL.full_q(None))
+    assert model is not None and model.round_joints
+    assert model.fold_links == {"left_arm_link5", "left_arm_link7"}
+    in_table = free_cm.check(MODEL.with_arm(MODEL.home, "left", MODEL.ik("left", _down([0.55, 0.2, 0.76])).q))
+    assert not in_table.free and not contact_fixed(in_table.reason, model)  # the fingers turn with the roll
+    idx = MODEL.group_indices("left")
+    bent = MODEL.home.copy()
+    bent[idx[5]] = 2.0  # the wrist folded onto the forearm
+    fold = free_cm.check(bent)
+    assert folded(fold.reason, model) and contact_fixed(fold.reason, model)
+
+
+def test_a_wrist_that_folds_stays_folded_as_it_bends_further() -> None:
+    # the premise of skipping configurations bent further than one seen folded
+    cm_free = CollisionModel(MODEL)
+    model = roll_model(cm_free, MODEL.full_q(None))
+    idx = MODEL.group_indices("left")
+    for start in (MODEL.home, _holding()):
+        status = []
+        for q6 in np.linspace(-2.09, 2.09, 85):
+            q = np.asarray(start, dtype=float).copy()
+            q[idx[5]] = q6
+            status.append(folded(cm_free.check(q).reason, model))
+        s = np.array(status)
+        assert s.any() and not s.all()
+        bends = np.abs(np.linspace(-2.09, 2.09, 85))
+        assert bends[s].min() > bends[~s].max() - 1e-9  # folded exactly beyond one bend

@@ -169,11 +169,25 @@ def test_supportive_grasps_next_to_the_functional_grasp_are_skipped(scene, robot
     mesh, grasps, T_obj, f = scene
     d = [float(np.linalg.norm(g.T_world_grasp[:3, 3] - f[:3, 3])) for g in grasps]
     limit = float(np.median(d))
-    r = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0, min_hand_distance_m=limit),
-                      T_world_object=T_obj, object_points_world=mesh.vertices)
+    r = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0, min_hand_distance_m=limit, c_stop=0.0),
+                      T_world_object=T_obj, object_points_world=mesh.vertices)  # c_stop 0: every grasp is looked at
     assert r.rejected["hands_too_close"] == sum(x < limit for x in d) > 0
     if r.found:
         assert np.linalg.norm(grasps[r.grasp_index].T_world_grasp[:3, 3] - f[:3, 3]) >= limit
     everything = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0, min_hand_distance_m=10.0),
                                T_world_object=T_obj)
     assert not everything.found and everything.rejected == {"hands_too_close": len(grasps)}
+
+
+def test_supportive_grasps_next_to_the_functional_point_are_skipped(scene, robot, collision):
+    mesh, grasps, T_obj, f = scene
+    point = f[:3, :3] @ np.array([0.04, 0.0, 0.08]) + f[:3, 3]  # a point in front of the palm, like the trigger
+    d = [float(np.linalg.norm(g.T_world_grasp[:3, 3] - point)) for g in grasps]
+    limit = float(np.median(d))
+    params = HandoverParams(seed=0, min_functional_distance_m=limit, c_stop=0.0, n_transforms=4)
+    r = plan_handover(grasps, f, robot, collision, params, T_world_object=T_obj, functional_point_world=point)
+    assert r.rejected["blocks_functional"] == sum(x < limit for x in d) > 0
+    if r.found:
+        assert np.linalg.norm(grasps[r.grasp_index].T_world_grasp[:3, 3] - point) >= limit
+    unset = plan_handover(grasps, f, robot, collision, params, T_world_object=T_obj)  # no point given: no filter
+    assert unset.rejected.get("blocks_functional", 0) == 0

@@ -61,6 +61,9 @@ def test_registration_recovers_known_per_axis_scale_and_pose() -> None:
     assert np.linalg.norm(reg.functional_point_world - fp_true) < 0.004
     R_palm = reg.T_world_palm_functional[:3, :3]
     np.testing.assert_allclose(R_palm.T @ R_palm, np.eye(3), atol=1e-9)
+    # the hand is rigid: the palm keeps its canonical offset from the (warped) functional point
+    np.testing.assert_allclose(reg.T_world_palm_functional[:3, 3] - reg.functional_point_world,
+                               reg.T_world_object[:3, :3] @ (T_OBJECT_PALM[:3, 3] - FUNCTIONAL_POINT), atol=1e-9)
     np.testing.assert_allclose(reg.warp(FUNCTIONAL_POINT[None])[0], reg.functional_point_world)
     assert reg.residual_m < 0.003 and reg.seconds["mesh_registration"] > 0
     assert reg.latent is None and reg.method == "scaled_rigid"

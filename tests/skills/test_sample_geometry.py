@@ -69,3 +69,36 @@ def test_epsilon_is_zero_without_force_closure():
     assert ferrari_canny_l1(p, same_way, np.zeros(3), 0.05, 0.5) == 0.0
     tilted = np.array([[math.cos(1.0), math.sin(1.0), 0.0], [-math.cos(1.0), math.sin(1.0), 0.0]])
     assert ferrari_canny_l1(p, tilted, np.zeros(3), 0.05, 0.5) == 0.0  # normals outside atan(0.5)
+
+
+def _first_hits_brute_force(v: np.ndarray, f: np.ndarray, o: np.ndarray, d: np.ndarray, max_t: float):
+    """Reference: Moller-Trumbore of every ray against every triangle in float64 (R, F)."""
+    v0, e1, e2 = v[f[:, 0]], v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]
+    p = np.cross(d[:, None], e2[None])
+    det = np.einsum("fk,rfk->rf", e1, p)
+    inv = 1.0 / np.where(np.abs(det) > 1e-14, det, np.nan)
+    tv = o[:, None] - v0[None]
+    u = np.einsum("rfk,rfk->rf", tv, p) * inv
+    q = np.cross(tv, e1[None])
+    w = np.einsum("rk,rfk->rf", d, q) * inv
+    t = np.einsum("fk,rfk->rf", e2, q) * inv
+    t = np.where((u >= 0) & (w >= 0) & (u + w <= 1) & (t >= 0) & (t <= max_t), t, np.inf)
+    return t.min(axis=1), t.argmin(axis=1)
+
+
+def test_segment_casts_match_a_brute_force_reference_on_a_mesh_away_from_the_origin():
+    s = trimesh.creation.icosphere(subdivisions=2, radius=0.06)
+    s.apply_translation([0.55, 0.1, 0.80])  # world coordinates of an object on the table (float32 in the BVH)
+    v, f = np.asarray(s.vertices), np.asarray(s.faces)
+    rng = np.random.default_rng(0)
+    o = np.array([0.55, 0.1, 0.80]) + rng.uniform(-0.1, 0.1, (400, 3))
+    d = rng.normal(size=(400, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    hits = MeshRaycaster(v, f).cast(o, d, 0.12)
+    t_ref, face_ref = _first_hits_brute_force(v, f, o, d, 0.12)
+    assert 50 < hits.hit.sum() < 400  # some rays hit, some miss or stop short
+    np.testing.assert_array_equal(hits.hit, np.isfinite(t_ref))
+    np.testing.assert_allclose(hits.t[hits.hit], t_ref[hits.hit], atol=1e-9)
+    same_face = hits.face[hits.hit] == face_ref[hits.hit]
+    assert same_face.mean() > 0.99  # a ray through an edge may name either neighbour (same distance)
+    np.testing.assert_allclose(hits.points[hits.hit], o[hits.hit] + d[hits.hit] * t_ref[hits.hit, None], atol=1e-9)

@@ -15,6 +15,7 @@ from scipy.spatial import cKDTree
 
 from skills.errors import InvalidInput
 from skills.sample import NO_SUPPORTIVE_GRASP, SampleParams, sample_supportive_grasps
+from skills.sample.sampler import MESH_CACHE_SIZE, _spread_order, clear_mesh_cache, mesh_data
 
 TABLE_Z = 0.75
 CYL_RADIUS, CYL_LENGTH = 0.035, 0.2
@@ -180,3 +181,52 @@ def test_triangle_soup_with_mixed_winding_gives_the_same_grasps():
     for ga, gb in zip(a.grasps, b.grasps, strict=True):
         np.testing.assert_allclose(gb.T_world_grasp, ga.T_world_grasp, atol=1e-9)
         np.testing.assert_allclose(gb.normals_world, ga.normals_world, atol=1e-9)
+
+
+def test_per_mesh_work_is_cached_by_content_and_not_shared_with_another_mesh():
+    clear_mesh_cache()
+    first = mesh_data(cylinder_mesh())
+    assert mesh_data(cylinder_mesh()) is first  # another object with the same vertices and faces
+    moved = cylinder_mesh()
+    moved.apply_translation([0.001, 0.0, 0.0])  # a registration 1 mm away is another mesh
+    other = mesh_data(moved)
+    assert other is not first and other.key != first.key
+    np.testing.assert_allclose(other.vertices - first.vertices, np.tile([0.001, 0.0, 0.0], (len(first.vertices), 1)),
+                               atol=1e-12)
+    ray = (np.array([[0.55, 0.1, 0.9]]), np.array([[0.0, 0.0, -1.0]]))  # down onto the top of the cylinder
+    assert other.caster.cast(*ray, 1.0).t[0] == pytest.approx(first.caster.cast(*ray, 1.0).t[0], abs=1e-6)
+    assert other.com[0] - first.com[0] == pytest.approx(0.001, abs=1e-9)
+    changed = cylinder_mesh()
+    data = mesh_data(changed)
+    changed.vertices[:, 2] += 0.01  # the caller changes its mesh in place afterwards
+    assert mesh_data(changed) is not data and data.vertices[:, 2].min() == pytest.approx(TABLE_Z, abs=1e-9)
+    for k in range(MESH_CACHE_SIZE):  # the cache keeps the last MESH_CACHE_SIZE meshes
+        m = cylinder_mesh()
+        m.apply_translation([0.0, 0.01 * (k + 1), 0.0])
+        mesh_data(m)
+    assert mesh_data(cylinder_mesh()) is not first
+
+
+def test_sampling_with_a_warm_cache_gives_the_grasps_of_a_cold_one():
+    params = SampleParams(seed=3, support_z_m=TABLE_Z)
+    clear_mesh_cache()
+    cold = sample_supportive_grasps(cylinder_mesh(), params)
+    warm = sample_supportive_grasps(cylinder_mesh(), params)
+    assert cold.found and len(cold.grasps) == len(warm.grasps)
+    for a, b in zip(cold.grasps, warm.grasps, strict=True):
+        np.testing.assert_array_equal(a.T_world_grasp, b.T_world_grasp)
+        assert a.quality == b.quality
+
+
+def test_quality_is_scored_one_candidate_per_neighbourhood_first():
+    rng = np.random.default_rng(4)
+    xy = np.concatenate([rng.normal(c, 0.004, (40, 2)) for c in ((0.0, 0.0), (0.05, 0.0), (0.0, 0.05))])
+    order, n_first = _spread_order(xy, 0.01, limit=len(xy))
+    assert sorted(order.tolist()) == list(range(len(xy)))  # every candidate once
+    first = xy[order[:n_first]]
+    d = np.linalg.norm(first[:, None] - first[None], axis=2)
+    assert d[np.triu_indices(n_first, 1)].min() >= 0.01  # the first round is separated
+    assert order[0] == 0  # the best candidate leads
+    rest = xy[order[n_first:]]
+    assert np.all(np.linalg.norm(rest[:, None] - first[None], axis=2).min(axis=1) < 0.01)  # nothing else fits
+    assert 3 <= n_first < 40

@@ -1,0 +1,239 @@
+"""``regrasp bench planning``: compute of the three planning components on the paper's scenes.
+
+Per category the 3 held-out instances x the paper's 3 yaws (``bench paper``'s scenes, object on
+its side, scene seed as ``bench paper``'s first trial). Each scene is rendered once in the
+stand-in's camera and goes through the runtime's own perception and registration (their time is
+not part of the figures); then, on the registered mesh and the observed points, as the leaves do:
+
+- ``supportive_grasp_sampling``: :func:`skills.sample.sample_supportive_grasps` (1 virtual camera,
+  the category's gripper width range, the table as support);
+- ``handover_pose_computation``: Algorithm 1 (:func:`skills.plan_handover.algorithm.plan_handover`)
+  with the observed points as obstacles, from home;
+- ``observation_pose_computation``: :func:`skills.observe.view_pose.compute_view_pose` holding the
+  registered object in the left gripper at h*'s supportive grasp lifted by the leaf's lift, the
+  table as the only obstacle (what ``Observe`` gets; the physics of the grasp is left out).
+
+Parameters come from ``config/trees/regrasp.yaml`` like in a run. The figures are each call's
+own ``seconds`` (what the run JSON reports) and the calling thread's CPU seconds; median and p90
+over the scenes per category and over all of them, against the issue's targets.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from skills.errors import InvalidInput
+from skills.objects.instance import CATEGORIES
+
+HELP = "compute of grasp sampling, handover pose and view pose on the paper's scenes (median, p90)"
+TARGETS_S = {"supportive_grasp_sampling": 0.3, "handover_pose_computation": 0.3,
+             "observation_pose_computation": 0.05}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--category", default="all", help=f"all or one of {', '.join(CATEGORIES)}")
+    parser.add_argument("--instance", nargs="*", default=None, metavar="NAME",
+                        help="only these held-out instances (default all three of each category)")
+    parser.add_argument("--yaws", type=float, nargs="*", default=None, help="override the paper's yaws [deg]")
+    parser.add_argument("--repeat", type=int, default=1, help="timed repetitions per scene (default 1)")
+
+
+def _stats(values: list[float]) -> dict[str, float]:
+    if not values:
+        return {"n": 0, "median": 0.0, "p90": 0.0, "max": 0.0}
+    a = np.asarray(values, dtype=float)
+    return {"n": int(len(a)), "median": round(float(np.median(a)), 4), "p90": round(float(np.percentile(a, 90)), 4),
+            "max": round(float(a.max()), 4)}
+
+
+def _timed(fn: Any) -> tuple[Any, float]:
+    c0 = time.thread_time()
+    out = fn()
+    return out, time.thread_time() - c0
+
+
+def prepare_scene(sim: Any, category: Any, folder: str, yaw_deg: float, seed: int) -> dict[str, Any] | None:
+    """Render the scene and run perception + registration; None when either fails."""
+    from skills.perceive.geometric import perceive_geometric
+    from skills.perceive.params import params_for_category
+    from skills.register.params import ScaledRigidParams
+    from skills.register.scaled_rigid import register_observation
+
+    sim.reset_scene({"category": category.name, "instance": folder, "yaw_deg": yaw_deg, "seed": seed})
+    frame = sim.capture(sim.config.camera.name)
+    canonical = category.canonical()
+    mesh = canonical.load_mesh()
+    params = params_for_category(category.name, category.extent_min_m, category.extent_max_m, seed=seed)
+    obs = perceive_geometric(frame.depth, frame.K, frame.T_world_camera, mesh, params)
+    if not obs.found:
+        return None
+    reg = register_observation(obs, mesh, category.T_object_palm(), canonical.functional_point,
+                               ScaledRigidParams(seed=seed))
+    return {"observation": obs, "registration": reg} if reg.found else None
+
+
+def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, Any], seed: int) -> dict[str, Any]:
+    """The three planning calls on one prepared scene, as the leaves make them."""
+    from skills.grasp.behaviour import LIFT_M
+    from skills.kinematics.ik import solve_ik
+    from skills.observe.view_pose import ViewPoseParams, compute_view_pose
+    from skills.plan_handover.algorithm import plan_handover
+    from skills.plan_handover.params import HandoverParams
+    from skills.sample import SampleParams, sample_supportive_grasps
+
+    obs, reg = scene["observation"], scene["registration"]
+    rng = np.random.default_rng(seed)
+    model, cm = kin
+    row: dict[str, Any] = {}
+    sp = tree.skill_params("sample", SampleParams, n_cameras=tree.n_cameras, width_min_m=category.gripper_width_min_m,
+                           width_max_m=category.gripper_width_max_m, support_z_m=robot.table.top_z,
+                           seed=int(rng.integers(1 << 30)))
+    grasps, cpu = _timed(lambda: sample_supportive_grasps(reg.deformed_mesh, sp))
+    row["supportive_grasp_sampling"] = {"seconds": grasps.seconds, "cpu_s": cpu, "found": grasps.found,
+                                        "grasps": len(grasps.grasps), **grasps.details}
+    if not grasps.found:
+        return row
+    cm.set_held_object(None)
+    cm.set_static_points(obs.points_world)
+    hp = tree.skill_params("plan_handover", HandoverParams, seed=int(rng.integers(1 << 30)))
+    q_home = model.full_q(None)
+    plan, cpu = _timed(lambda: plan_handover(grasps.grasps, reg.T_world_palm_functional, model, cm, hp,
+                                             T_world_object=reg.T_world_object,
+                                             object_points_world=np.asarray(reg.deformed_mesh.vertices),
+                                             q_base=q_home))
+    row["handover_pose_computation"] = {"seconds": plan.seconds, "cpu_s": cpu, "found": plan.found,
+                                        "n_evaluated": plan.n_evaluated}
+    if not plan.found:
+        return row
+    # the left gripper closed on h*'s supportive grasp, lifted; the right arm home
+    grasp = grasps.grasps[plan.grasp_index]
+    T_lift = grasp.T_world_grasp.copy()
+    T_lift[2, 3] += LIFT_M
+    q = model.with_arm(q_home, "left", plan.q_grasp_left)
+    for joint, value in robot.hand_preset("left", "closed").items():
+        q[model.index[joint]] = value
+    lift = solve_ik(model, "left", T_lift, q_ref=plan.q_grasp_left, q_full=q)
+    if not lift.found:
+        row["observation_pose_computation"] = {"skipped": f"lift not reachable: {lift.reason}"}
+        return row
+    q = model.with_arm(q, "left", lift.q)
+    v = np.asarray(reg.mesh_in_object_frame().vertices)
+    centre = 0.5 * (v.min(axis=0) + v.max(axis=0))
+    T_ee_object = np.linalg.inv(grasp.T_world_grasp) @ reg.T_world_object
+    cm.set_static_points(None)
+    cm.set_held_object(float(np.linalg.norm(v - centre, axis=1).max()), (T_ee_object @ np.append(centre, 1.0))[:3])
+    vp = tree.skill_params("observe", ViewPoseParams)
+    view_rng = np.random.default_rng(int(rng.integers(1 << 30)))
+    view, cpu = _timed(lambda: compute_view_pose(cm, q, vp, rng=view_rng))
+    cm.set_held_object(None)
+    row["observation_pose_computation"] = {"seconds": view.seconds, "cpu_s": cpu, "found": view.found,
+                                           "candidates_tried": view.candidates_tried,
+                                           "ik_solves": getattr(view, "ik_solves", None),
+                                           "distance_to_fo": view.distance_to_fo}
+    return row
+
+
+def run_category(name: str, yaws: tuple[float, ...], seed: int, repeat: int, kin: Any, tree: Any,
+                 only: list[str] | None = None) -> dict[str, Any]:
+    from executive.bench.paper import YAWS_DEG
+    from sim.backend import SimBackend
+    from skills.objects.category import load_category
+
+    category = load_category(name)
+    robot = kin[0].cfg
+    scenes: list[dict[str, Any]] = []
+    folders = [f for f in category.instance_folders("test") if only is None or f.name in only]
+    with SimBackend(seed=seed) as sim:
+        for folder in folders:
+            for yaw in yaws or YAWS_DEG[name]:
+                scene_seed = seed + int(yaw) % 997  # bench paper's first trial
+                t0 = time.perf_counter()
+                prepared = prepare_scene(sim, category, str(folder), float(yaw), scene_seed)
+                scenes.append({"instance": folder.name, "yaw_deg": yaw, "seed": scene_seed, "prepared": prepared,
+                               "prepare_s": round(time.perf_counter() - t0, 3)})
+    for s in scenes:
+        s["runs"] = []
+        if s["prepared"] is None:
+            continue
+        for k in range(repeat):
+            s["runs"].append(plan_scene(kin, robot, tree, category, s["prepared"], s["seed"] + 7919 * k))
+        last = s["runs"][-1]
+        print(f"{name} {s['instance']} yaw {s['yaw_deg']:+.0f}: " + ", ".join(
+            f"{c} {last[c]['seconds']:.3f} s" for c in TARGETS_S if "seconds" in last.get(c, {})), flush=True)
+    out: dict[str, Any] = {"scenes": [], "runtime": {}}
+    for s in scenes:
+        out["scenes"].append({k: s[k] for k in ("instance", "yaw_deg", "seed", "prepare_s", "runs")}
+                             | {"prepared": s["prepared"] is not None})
+    for c in TARGETS_S:
+        secs = [r[c]["seconds"] for s in scenes for r in s["runs"] if "seconds" in r.get(c, {})]
+        cpus = [r[c]["cpu_s"] for s in scenes for r in s["runs"] if "cpu_s" in r.get(c, {})]
+        out["runtime"][c] = {"seconds": _stats(secs), "cpu_s": _stats(cpus)}
+    return out
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, float):
+        return round(x, 5)
+    return x
+
+
+def run(args: argparse.Namespace) -> int:
+    from executive.config import load_tree_config
+    from skills.kinematics.collision import CollisionModel
+    from skills.kinematics.model import RobotModel
+    from skills.kinematics.robot_config import load_robot_config
+
+    cats = list(CATEGORIES) if args.category == "all" else [args.category]
+    if any(c not in CATEGORIES for c in cats):
+        raise InvalidInput(f"--category {args.category}: valid: all, {', '.join(CATEGORIES)}")
+    if args.repeat < 1:
+        raise InvalidInput(f"--repeat must be >= 1, got {args.repeat}")
+    if args.yaws is not None and not all(np.isfinite(args.yaws)):
+        raise InvalidInput("--yaws must be finite numbers of degrees")
+    if args.instance is not None:
+        from skills.objects.category import load_category
+
+        names = {f.name for c in cats for f in load_category(c).instance_folders("test")}
+        unknown = sorted(set(args.instance) - names)
+        if unknown:
+            raise InvalidInput(f"--instance {' '.join(unknown)}: not a held-out instance; "
+                               f"valid: {', '.join(sorted(names))}")
+    seed = int(getattr(args, "seed", 0) or 0)
+    model = RobotModel.from_config(load_robot_config())
+    kin = (model, CollisionModel(model))
+    tree = load_tree_config()
+    report: dict[str, Any] = {"targets_s": TARGETS_S, "categories": {}}
+    for c in cats:
+        report["categories"][c] = run_category(c, tuple(args.yaws or ()), seed, args.repeat, kin, tree, args.instance)
+    overall: dict[str, Any] = {}
+    for comp in TARGETS_S:
+        secs = [r[comp]["seconds"] for d in report["categories"].values() for s in d["scenes"] for r in s["runs"]
+                if "seconds" in r.get(comp, {})]
+        cpus = [r[comp]["cpu_s"] for d in report["categories"].values() for s in d["scenes"] for r in s["runs"]
+                if "cpu_s" in r.get(comp, {})]
+        st = _stats(secs)
+        overall[comp] = {"seconds": st, "cpu_s": _stats(cpus), "target_s": TARGETS_S[comp],
+                         "median_met": bool(st["n"]) and st["median"] <= TARGETS_S[comp],
+                         "p90_met": bool(st["n"]) and st["p90"] <= TARGETS_S[comp]}
+    report["overall"] = overall
+    for comp, o in overall.items():
+        s = o["seconds"]
+        print(f"{comp}: median {s['median']:.3f} s, p90 {s['p90']:.3f} s over {s['n']} "
+              f"(target {o['target_s']} s: median {'met' if o['median_met'] else 'NOT met'}, "
+              f"p90 {'met' if o['p90_met'] else 'NOT met'})")
+    path = getattr(args, "json", None)
+    if path:
+        Path(path).write_text(json.dumps(_jsonable(report), indent=2) + "\n")
+    return 0

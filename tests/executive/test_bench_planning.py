@@ -1,0 +1,46 @@
+"""``regrasp bench planning`` times the three planning components on a paper scene and reports
+median / p90 against the issue's targets; bad flags are one line and exit 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+COMPONENTS = ("supportive_grasp_sampling", "handover_pose_computation", "observation_pose_computation")
+
+
+def _bench(*args: str, timeout: float = 240.0) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "executive.cli", "bench", "planning", *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.slow
+def test_bench_planning_times_every_component_of_one_scene(tmp_path: Path) -> None:
+    out = _bench("--category", "watering_can", "--instance", "yellow", "--yaws", "0", "--seed", "0",
+                 "--json", str(tmp_path / "p.json"))
+    assert out.returncode == 0, out.stderr
+    report = json.loads((tmp_path / "p.json").read_text())
+    (scene,) = report["categories"]["watering_can"]["scenes"]
+    assert scene["instance"] == "yellow" and scene["prepared"]
+    (row,) = scene["runs"]
+    sampled = row["supportive_grasp_sampling"]
+    assert sampled["found"] and sampled["grasps"] >= 2 and sampled["grasps"] % 2 == 0  # doubled by 180 deg
+    view = row["observation_pose_computation"]
+    assert view["found"] and view["candidates_tried"] >= 1 and view["ik_solves"] >= 1
+    for c in COMPONENTS:
+        assert 0.0 < row[c]["seconds"] < 5.0 and row[c]["cpu_s"] > 0.0
+        o = report["overall"][c]
+        assert o["seconds"]["n"] == 1 and o["seconds"]["median"] == o["seconds"]["p90"] == round(row[c]["seconds"], 4)
+        assert o["median_met"] == (o["seconds"]["median"] <= o["target_s"])
+
+
+@pytest.mark.parametrize("args", [["--repeat", "0"], ["--category", "teapot"], ["--instance", "purple"]])
+def test_bench_planning_rejects_bad_flags(args: list[str]) -> None:
+    out = _bench(*args, timeout=60.0)
+    assert out.returncode == 2, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
