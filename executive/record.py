@@ -61,9 +61,15 @@ class RunRecorder:
         self._seen_failures = len(failures)
 
     def save_image(self, name: str, rgb: np.ndarray | None = None, depth: np.ndarray | None = None) -> None:
-        """Save a colour image and/or a depth image (as a false-colour PNG) under images/."""
+        """Save a colour image and/or a depth image (as a false-colour PNG) under images/; a name used
+        before (a retried stage) gets a ``_2``, ``_3``, ... suffix instead of replacing the earlier image."""
         from PIL import Image
 
+        base, k = name, 1
+        images = self.dir / "images"
+        while (images / f"{name}_rgb.png").exists() or (images / f"{name}_depth.png").exists():
+            k += 1
+            name = f"{base}_{k}"
         if rgb is not None:
             Image.fromarray(np.asarray(rgb, dtype=np.uint8)).save(self.dir / "images" / f"{name}_rgb.png")
         if depth is not None:

@@ -16,3 +16,4 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
   plan_handover:
     min_functional_distance_m: 0.06  # keep the supportive gripper off the trigger / handle the right hand takes
     object_up_tolerance_deg: 30.0    # hand the object over upright, as the functional grasp was made and tested
+    palm_facing_world: [0.0, 1.0, 0.0]  # half the upright samples turn the right palm toward the robot's left

@@ -104,7 +104,18 @@ class Handover(SkillBehaviour):
             return Failed("functional_grasp_missed", f"the camera sees through where the right hand should hold the "
                           f"object ({seen.seen_through} points behind it, {seen.seen} on it)",
                           {"points": seen.seen, "seen_through": seen.seen_through})
-        view = f"{seen.seen} points seen" if seen.present else "hidden from the camera"
+        if not seen.present:
+            # the right arm may hide its hand from the head camera: then the object must at least not lie on
+            # the table (the fingers keep their stall positions when it falls out, so they cannot tell)
+            from skills.perceive.geometric import object_on_table
+            from skills.perceive.params import params_for_category
+
+            cat = ctx.category
+            if object_on_table(frame.depth, frame.K, frame.T_world_camera,
+                               params_for_category(cat.name, cat.extent_min_m, cat.extent_max_m)):
+                return Failed("functional_grasp_missed", "the right hand is hidden from the camera and the object "
+                              "lies on the table", {"points": seen.seen, "seen_through": seen.seen_through})
+        view = f"{seen.seen} points seen" if seen.present else "hidden from the camera, not on the table"
         return Done(feedback=f"functional grasp held (closure {after.closure:.2f}, {view})")
 
     def _still_held(self, inputs: dict[str, Any]) -> Failed | None:

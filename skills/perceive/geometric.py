@@ -21,7 +21,7 @@ from skills.perceive.cloud import depth_to_world
 from skills.perceive.icp import sample_model
 from skills.perceive.params import PerceiveParams
 from skills.perceive.pose_icp import estimate_pose
-from skills.perceive.segment import above_table, cluster_points, fit_table_plane, select_cluster
+from skills.perceive.segment import Cluster, TablePlane, above_table, cluster_points, fit_table_plane, select_cluster
 from skills.perceive.types import ObjectObservation, failed_observation
 
 
@@ -44,7 +44,6 @@ def perceive_geometric(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndar
     Raises:
         InvalidInput: malformed depth, K or pose.
     """
-    import open3d as o3d
 
     t0 = time.perf_counter()
     depth = np.asarray(depth)
@@ -61,16 +60,10 @@ def perceive_geometric(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndar
 
     if len(points) < params.plane_min_points:
         return fail("perception_no_object", f"only {len(points)} valid depth pixels")
-    down = np.asarray(o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
-                      .voxel_down_sample(params.voxel_m).points)
-    table = fit_table_plane(down, params)
-    if table is None:
+    found = _resting_clusters(points, params)
+    if found is None:
         return fail("perception_no_object", "no horizontal support plane found in the depth image")
-    candidates = down[above_table(down, table, params)]
-    labels, clusters = cluster_points(candidates, params)
-    # the object rests on the table: clusters hanging above it (a hand, an arm) are not candidates
-    resting = [c for c in clusters if float(np.min(table.height(c.points))) <= params.max_rest_gap_m]
-    chosen = select_cluster(resting, params)
+    table, candidates, labels, clusters, chosen = found
     if chosen is None:
         seen = ", ".join(np.array2string(c.extents_m, precision=3) for c in clusters[:4]) or "none"
         return fail("perception_no_object",
@@ -113,3 +106,32 @@ def perceive_geometric(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndar
                 f"(fitness {best.fitness:.2f}, rmse {1000 * best.rmse_m:.1f} mm) "
                 f"best of {tried} orientations"),
         seconds=seconds, **common)
+
+
+def _resting_clusters(points: np.ndarray, params: PerceiveParams
+                      ) -> tuple[TablePlane, np.ndarray, np.ndarray, list[Cluster], Cluster | None] | None:
+    """The table plane, the down-sampled points above it with their cluster labels, the clusters, and
+    the one of the category's size resting on the table (None if none); None without a table."""
+    import open3d as o3d
+
+    down = np.asarray(o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+                      .voxel_down_sample(params.voxel_m).points)
+    table = fit_table_plane(down, params)
+    if table is None:
+        return None
+    candidates = down[above_table(down, table, params)]
+    labels, clusters = cluster_points(candidates, params)
+    # the object rests on the table: clusters hanging above it (a hand, an arm) are not candidates
+    resting = [c for c in clusters if float(np.min(table.height(c.points))) <= params.max_rest_gap_m]
+    return table, candidates, labels, clusters, select_cluster(resting, params)
+
+
+def object_on_table(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, params: PerceiveParams) -> bool:
+    """Whether an object of the category's size rests on the table in this depth frame (segmentation
+    only, no pose): after a handover, the object lying there means the hands lost it."""
+    points, _ = depth_to_world(np.asarray(depth), np.asarray(K, dtype=float), np.asarray(T_world_camera, dtype=float),
+                               params.max_depth_m)
+    if len(points) < params.plane_min_points:
+        return False
+    found = _resting_clusters(points, params)
+    return found is not None and found[4] is not None

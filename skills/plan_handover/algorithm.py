@@ -60,6 +60,7 @@ class _Search:
     pad_m: float  # radius around each point (the bounding sphere's radius; 0 for surface points)
     points_ee: np.ndarray | None = None  # (P, 3) the same in the current grasp's left_ee frame
     n_evaluated: int = 0
+    T_palm_pregrasp: np.ndarray | None = None  # (4, 4) right pregrasp in the functional palm frame, checked by IK
 
 
 def _xyz(T: np.ndarray) -> tuple[float, float, float]:
@@ -73,6 +74,14 @@ def _pose(T: Any, name: str) -> np.ndarray:
     R = T[:3, :3]
     if not np.allclose(R.T @ R, np.eye(3), atol=1e-5) or np.linalg.det(R) < 0:
         raise InvalidInput(f"{name} has a rotation part that is not a rotation matrix")
+    return T
+
+
+def _offset(xyz: Sequence[float] | None) -> np.ndarray | None:
+    if xyz is None:
+        return None
+    T = np.eye(4)
+    T[:3, 3] = np.asarray(xyz, dtype=float).reshape(3)
     return T
 
 
@@ -193,6 +202,12 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
             continue
         s.n_evaluated += 1
         c = joint_limit_proximity_cost(np.concatenate([rl.q, rr.q]), s.lower, s.upper, s.params.eps_rad)
+        if (c < best.cost or best.T_j is None) and s.T_palm_pregrasp is not None:
+            # the right hand comes from its pregrasp: a new incumbent must reach that too
+            if not s.robot.ik("right", f_w @ s.T_palm_pregrasp, q_ref=rr.q, params=s.ik, rng=s.rng,
+                              q_full=q_full).found:
+                s.rejected["pregrasp_right"] += 1
+                continue
         if c < best.cost or best.T_j is None:
             best.cost, best.T_j, best.q_left, best.q_right = c, T_j.copy(), rl.q, rr.q
             best.index, best.T_q, best.T_f = index, q_w, f_w
@@ -213,12 +228,18 @@ def _plan(s: _Search, t0: float, best: _Best, T_world_object: np.ndarray | None,
                         q_grasp, q_pre, "", rejected, s.n_evaluated, seconds)
 
 
-def _upright(rng: np.random.Generator, params: HandoverParams, T_world_object: np.ndarray | None) -> np.ndarray | None:
-    """Rotations that stand the object up (when asked for and its pose is known), else None."""
+def _upright(rng: np.random.Generator, params: HandoverParams, T_world_object: np.ndarray | None,
+             T_world_functional: np.ndarray) -> np.ndarray | None:
+    """Rotations that stand the object up (when asked for and its pose is known), else None; with
+    ``params.palm_facing_world`` a share of them turn the right palm's normal toward that direction."""
     if params.object_up_tolerance_deg is None or T_world_object is None:
         return None
     tolerance = np.radians(params.object_up_tolerance_deg)
-    return upright_rotations(rng, params.n_transforms, T_world_object[:3, 2], tolerance)
+    facing = None
+    if params.palm_facing_world is not None:
+        facing = (T_world_functional[:3, 0], np.asarray(params.palm_facing_world, float),
+                  np.radians(params.palm_facing_spread_deg), params.palm_facing_fraction)
+    return upright_rotations(rng, params.n_transforms, T_world_object[:3, 2], tolerance, facing)
 
 
 def _grasp_poses(grasps: Sequence[Any]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -236,7 +257,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
                   rng: np.random.Generator | None = None, T_world_object: np.ndarray | None = None,
                   object_radius_m: float | None = None, object_center_world: np.ndarray | None = None,
                   q_base: np.ndarray | None = None, object_points_world: np.ndarray | None = None,
-                  functional_point_world: np.ndarray | None = None) -> HandoverPlan:
+                  functional_point_world: np.ndarray | None = None,
+                  functional_pregrasp_offset_m: Sequence[float] | None = None) -> HandoverPlan:
     """Algorithm 1: the best handover h* = (q*, f*) over supportive grasps and sampled T_j.
 
     Args:
@@ -258,6 +280,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
             hand's spheres (the right hand may touch near f) and the static world's EDT.
         functional_point_world: (3,) the functional point at the current pose [m]; with
             ``params.min_functional_distance_m`` > 0, grasps closer to it are skipped.
+        functional_pregrasp_offset_m: (3,) the right hand's pregrasp offset in the palm frame [m]
+            (``FunctionalGrasp.pregrasp_offset_m``); when given, the chosen h* also reaches it.
 
     Returns:
         HandoverPlan; ``found=False`` with reason ``handover_infeasible: ...`` and rejection
@@ -273,6 +297,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     poses = _grasp_poses(grasps)
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
                      object_points_world)
+    s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
     best = _Best()
     grasp_joints: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     box_lo, box_hi = np.asarray(params.box_min_world, float), np.asarray(params.box_max_world, float)
@@ -292,7 +317,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
         grasp_joints[i] = joints
         m = 0.5 * (T_q[:3, 3] + T_f[:3, 3])
         transforms = sample_transforms(s.rng, params.n_transforms, m, box_lo, box_hi, params.max_angle_rad,
-                                       _upright(s.rng, params, T_obj))
+                                       _upright(s.rng, params, T_obj, T_f))
         ref = (best.q_left, best.q_right) if best.q_left is not None and best.q_right is not None \
             else (joints[0], q_right_ref)
         _search_transforms(s, i, T_q, T_f, transforms, best, ref)
@@ -308,7 +333,8 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
                       object_radius_m: float | None = None, object_center_world: np.ndarray | None = None,
                       q_base: np.ndarray | None = None, q_ref_left: np.ndarray | None = None,
                       q_ref_right: np.ndarray | None = None,
-                      object_points_world: np.ndarray | None = None) -> HandoverPlan:
+                      object_points_world: np.ndarray | None = None,
+                      functional_pregrasp_offset_m: Sequence[float] | None = None) -> HandoverPlan:
     """Algorithm 1 with the supportive grasp fixed (the object is already in the left hand).
 
     Searches only T_j: identity first, then ``n_local`` transforms near it, then
@@ -323,6 +349,7 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
         q_base, object_points_world: as in :func:`plan_handover` (object pose, sphere and
             points at ``T_world_grasp``).
         q_ref_left, q_ref_right: (7,) IK references (e.g. the current arm joints) [rad].
+        functional_pregrasp_offset_m: as in :func:`plan_handover`.
     """
     t0 = time.perf_counter()
     params = params or HandoverParams()
@@ -331,12 +358,13 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
     T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
                      object_points_world)
+    s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
     best = _Best()
     m = 0.5 * (T_q[:3, 3] + T_f[:3, 3])
     local = sample_local_transforms(s.rng, params.n_local, m, params.local_translation_m, params.local_angle_rad)
     wide = sample_transforms(s.rng, params.n_transforms, m, np.asarray(params.box_min_world, float),
                              np.asarray(params.box_max_world, float), params.max_angle_rad,
-                             _upright(s.rng, params, T_obj))
+                             _upright(s.rng, params, T_obj, T_f))
     ref_l = q_ref_left if q_ref_left is not None else s.q_base[robot.group_indices("left")]
     ref_r = q_ref_right if q_ref_right is not None else s.q_base[robot.group_indices("right")]
     for batch in (local, wide):

@@ -32,7 +32,8 @@ class PlanHandover(SkillBehaviour):
                              T_world_object=reg.T_world_object,
                              object_points_world=np.asarray(reg.deformed_mesh.vertices),
                              q_base=kin.model.full_q(actions.measured_q(ctx)),
-                             functional_point_world=reg.functional_point_world)
+                             functional_point_world=reg.functional_point_world,
+                             functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m)
         components = {"handover_pose_computation": plan.seconds}
         if not plan.found:
             return Failed("handover_infeasible", plan.reason, {"rejected": plan.rejected,

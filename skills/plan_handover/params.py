@@ -16,7 +16,7 @@ HANDOVER_INFEASIBLE = "handover_infeasible"
 # why grasps (first four) and handover candidates (the rest) were rejected
 REJECT_KEYS = ("hands_too_close", "blocks_functional", "grasp_infeasible", "grasp_collision", "pregrasp_infeasible",
                "pregrasp_collision",
-               "reach_left", "reach_right", "ik_left", "ik_right", "collision")
+               "reach_left", "reach_right", "ik_left", "ik_right", "collision", "pregrasp_right")
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,10 @@ class HandoverParams:
         min_hand_distance_m: supportive grasps whose centre lies closer than this to the functional
             palm position are skipped: the object moves in the gripper when it closes, and a
             supportive grasp next to the functional one then leaves no room for the right hand [m].
+        palm_facing_world: with ``object_up_tolerance_deg``, a share (``palm_facing_fraction``) of the
+            upright rotations take the yaw that turns the right palm's normal toward this world
+            direction (+y: toward the robot's left, where the left hand holds the object from), within
+            +-``palm_facing_spread_deg``; the rest keep a uniform yaw. None: all uniform.
         min_functional_distance_m: supportive grasps whose centre lies closer than this to the
             functional point (the trigger, the handle) are skipped: the right hand closes there, and a
             gripper next to it blocks the functional grasp or is pushed off by it [m].
@@ -74,12 +78,18 @@ class HandoverParams:
     object_up_tolerance_deg: float | None = None
     min_hand_distance_m: float = 0.0
     min_functional_distance_m: float = 0.0
+    palm_facing_world: tuple[float, float, float] | None = None
+    palm_facing_fraction: float = 0.5
+    palm_facing_spread_deg: float = 45.0
     seed: int = 0
 
     def __post_init__(self) -> None:
         for name in ("min_hand_distance_m", "min_functional_distance_m"):
             if not getattr(self, name) >= 0.0:
                 raise InvalidInput(f"HandoverParams.{name} must be >= 0, got {getattr(self, name)}")
+        if not 0.0 <= self.palm_facing_fraction <= 1.0 or not 0.0 <= self.palm_facing_spread_deg <= 180.0:
+            raise InvalidInput("HandoverParams.palm_facing_fraction must lie in [0, 1] and palm_facing_spread_deg "
+                               f"in [0, 180], got {self.palm_facing_fraction}, {self.palm_facing_spread_deg}")
         if self.object_up_tolerance_deg is not None and not 0.0 <= self.object_up_tolerance_deg <= 180.0:
             raise InvalidInput(f"HandoverParams.object_up_tolerance_deg must lie in [0, 180], "
                                f"got {self.object_up_tolerance_deg}")

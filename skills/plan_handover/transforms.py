@@ -29,9 +29,15 @@ def transform_about_midpoint(m_world: np.ndarray, t_world: np.ndarray, R_world: 
 
 
 def upright_rotations(rng: np.random.Generator, n: int, z_object_world: np.ndarray, tolerance_rad: float,
-                      ) -> np.ndarray:
+                      facing: tuple[np.ndarray, np.ndarray, float, float] | None = None) -> np.ndarray:
     """``n`` rotations (n, 3, 3) that turn the object's z axis (3,) to within ``tolerance_rad`` of
-    world z, with a uniform yaw about world z."""
+    world z, with a uniform yaw about world z.
+
+    Args:
+        facing: ``(v_world, target_world, spread_rad, fraction)``: that fraction of the rotations
+            take the yaw that turns the horizontal part of ``v_world`` (e.g. the right palm's normal)
+            toward ``target_world``, plus a uniform offset within ``spread_rad``; the rest stay uniform.
+    """
     z = z_object_world / np.linalg.norm(z_object_world)
     up = np.array([0.0, 0.0, 1.0])
     axis = np.cross(z, up)
@@ -39,11 +45,20 @@ def upright_rotations(rng: np.random.Generator, n: int, z_object_world: np.ndarr
         align = np.eye(3) if z[2] > 0 else axis_angle_matrix(np.array([1.0, 0.0, 0.0]), np.pi)
     else:
         align = axis_angle_matrix(axis, float(np.arccos(np.clip(z @ up, -1.0, 1.0))))
+    n_facing, yaw_facing, spread = 0, 0.0, 0.0
+    if facing is not None:
+        v, target, spread, fraction = facing
+        v = align @ np.asarray(v, dtype=float)
+        target = np.asarray(target, dtype=float)
+        if np.hypot(v[0], v[1]) > 1e-6 and np.hypot(target[0], target[1]) > 1e-6:
+            n_facing = int(round(n * float(np.clip(fraction, 0.0, 1.0))))
+            yaw_facing = float(np.arctan2(target[1], target[0]) - np.arctan2(v[1], v[0]))
     out = np.empty((n, 3, 3))
     for k in range(n):
         phi = rng.uniform(0.0, 2.0 * np.pi)
         tilt = axis_angle_matrix(np.array([np.cos(phi), np.sin(phi), 0.0]), float(rng.uniform(0.0, tolerance_rad)))
-        yaw = axis_angle_matrix(up, float(rng.uniform(-np.pi, np.pi)))
+        psi = yaw_facing + rng.uniform(-spread, spread) if k < n_facing else rng.uniform(-np.pi, np.pi)
+        yaw = axis_angle_matrix(up, float(psi))
         out[k] = tilt @ yaw @ align
     return out
 

@@ -73,7 +73,8 @@ class Refine(SkillBehaviour):
         replanned = replan_from_grasp(plan.q_star, f_prime, kin.model, kin.collision, hp,
                                       T_world_object=T_world_object_star, object_points_world=points_star,
                                       q_base=q_full,
-                                      q_ref_left=plan.q_left, q_ref_right=plan.q_right)
+                                      q_ref_left=plan.q_left, q_ref_right=plan.q_right,
+                                      functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m)
         components["handover_pose_computation"] = replanned.seconds
         if not replanned.found:
             return Failed("handover_infeasible", f"after in-hand correction: {why_not}{replanned.reason}",

@@ -191,3 +191,34 @@ def test_supportive_grasps_next_to_the_functional_point_are_skipped(scene, robot
         assert np.linalg.norm(grasps[r.grasp_index].T_world_grasp[:3, 3] - point) >= limit
     unset = plan_handover(grasps, f, robot, collision, params, T_world_object=T_obj)  # no point given: no filter
     assert unset.rejected.get("blocks_functional", 0) == 0
+
+
+def test_the_chosen_handover_reaches_the_right_hands_pregrasp_too(scene, robot, collision):
+    mesh, grasps, T_obj, f = scene
+    offset = (-0.06, 0.0, -0.03)
+    plan = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                         object_points_world=mesh.vertices, functional_pregrasp_offset_m=offset)
+    assert plan.found
+    T_pre = plan.f_star.copy()
+    T_pre[:3, 3] += plan.f_star[:3, :3] @ np.asarray(offset)
+    q_full = robot.with_arm(robot.full_q(None), "right", plan.q_right)
+    assert robot.ik("right", T_pre, q_ref=plan.q_right, q_full=q_full).found
+    # an offset no arm can reach leaves nothing feasible, and says why
+    far = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0),
+                        T_world_object=T_obj, functional_pregrasp_offset_m=(-3.0, 0.0, 0.0))
+    assert not far.found and far.rejected.get("pregrasp_right", 0) > 0
+
+
+def test_facing_upright_rotations_turn_the_palm_toward_the_target() -> None:
+    from skills.plan_handover.transforms import upright_rotations
+
+    rng = np.random.default_rng(1)
+    z_obj = np.array([1.0, 0.0, 0.0])  # lying on its side
+    palm_normal = np.array([0.0, 0.0, -1.0])
+    facing = (palm_normal, np.array([0.0, 1.0, 0.0]), np.radians(20.0), 0.5)
+    R = upright_rotations(rng, 40, z_obj, np.radians(10.0), facing)
+    assert np.degrees(np.arccos(np.clip((R @ z_obj)[:, 2], -1, 1))).max() <= 10.0 + 1e-6  # still upright
+    n = R @ palm_normal
+    heading = np.degrees(np.arctan2(n[:, 1], n[:, 0]))
+    assert np.all(np.abs(heading[:20] - 90.0) <= 20.0 + 10.0 + 1e-6)  # the facing half (+ the tilt's share)
+    assert np.abs(heading[20:] - 90.0).max() > 40.0  # the rest keep a uniform yaw
