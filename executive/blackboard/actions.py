@@ -120,10 +120,13 @@ class ObjectEvidence:
     Attributes:
         seen: observed points on the expected surface (the object is there).
         seen_through: expected surface points the camera sees through (nothing is there).
+        near_hand: observed points next to the hand that are not the hand (something held, perhaps
+            turned in the grasp); counted only when the object is absent from its expected pose.
     """
 
     seen: int
     seen_through: int
+    near_hand: int = 0
 
     @property
     def present(self) -> bool:
@@ -134,17 +137,30 @@ class ObjectEvidence:
         """Not there, and the view was clear enough to tell (not merely hidden by the robot)."""
         return not self.present and self.seen_through >= MIN_SEEN
 
+    @property
+    def gone(self) -> bool:
+        """Absent from its expected pose and nothing else next to the hand either: the hand lost it."""
+        return self.absent and self.near_hand < MIN_SEEN
+
+    def describe(self) -> str:
+        return f"{self.seen_through} points behind it, {self.seen} on it, {self.near_hand} next to the hand"
+
 
 def object_evidence(ctx: SkillContext, q: dict[str, float], side: str, frame: Any, registration: Any,
                     T_world_object: np.ndarray, tol_m: float, min_z_world: float = -np.inf) -> ObjectEvidence:
-    """Points seen on the registered surface at ``T_world_object`` (see :func:`object_seen_in_hand`) and
-    surface points seen through (the camera sees past where the object should be)."""
+    """Points seen on the registered surface at ``T_world_object`` (see :func:`object_seen_in_hand`),
+    surface points seen through (the camera sees past where the object should be), and, when it is
+    absent there, points within the object's bounding radius of ``side``'s hand."""
     from skills.grasp.inhand import surface_points_seen_through
 
     seen = object_seen_in_hand(ctx, q, side, frame, registration, T_world_object, tol_m, min_z_world)
     surface = transform_points(T_world_object, registration.mesh_in_object_frame().vertices)
     through = surface_points_seen_through(frame.depth, frame.K, frame.T_world_camera, surface, SEE_THROUGH_M)
-    return ObjectEvidence(seen, through)
+    evidence = ObjectEvidence(seen, through)
+    if evidence.absent:
+        near = points_near_hand(ctx, q, side, frame, object_box(registration)[1], min_z_world)
+        evidence = ObjectEvidence(seen, through, near)
+    return evidence
 
 
 def object_box(registration: Any) -> tuple[np.ndarray, float]:

@@ -102,10 +102,9 @@ class SupportiveGrasp(SkillBehaviour):
             if n_left >= MIN_SEEN:
                 return Failed("grasp_missed", f"the object is still where it lay ({n_left} points seen there, "
                               f"{n_seen} in the gripper)", {"points": n_seen, "points_on_table": n_left})
-            if seen.absent:
+            if seen.gone:
                 return Failed("grasp_missed", f"the camera sees through where the object should hang "
-                              f"({seen.seen_through} points behind it, {n_seen} on it)",
-                              {"points": n_seen, "seen_through": seen.seen_through})
+                              f"({seen.describe()})", {"points": n_seen, "seen_through": seen.seen_through})
         executed = {"T_ee_object": T_ee_object, "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
                     "points_seen": n_seen, "closure": hold.closure, "radius_m": actions.object_box(reg)[1]}
         return Done({keys.EXECUTED_GRASP: executed},

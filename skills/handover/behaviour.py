@@ -10,10 +10,11 @@ import numpy as np
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.grasp.inhand import MIN_SEEN, fingers_hold
+from skills.grasp.inhand import fingers_hold
 
 RETREAT_M = 0.15
 SEEN_TOL_M = 0.015  # after the in-hand correction the object's pose is known to about a centimetre
+PREGRASP_IK_TRIES = 4  # IK attempts (different random seeds) for a collision-free right pregrasp
 HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a little slip
 
 
@@ -38,14 +39,24 @@ class Handover(SkillBehaviour):
         # grasps (Algorithm 1 checked the object's points against the right arm at h*)
         kin.collision.set_held_object(None)
         q_full = kin.model.full_q(actions.measured_q(ctx))
-        T_pre = plan.f_star @ actions.translation(grasp.pregrasp_offset_m)
-        pre = kin.model.ik("right", T_pre, q_ref=plan.q_right, q_full=q_full)
-        if not pre.found:
-            return Failed("ik_failed", f"functional pregrasp at the handover: {pre.reason}")
-        actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
         # the right hand ends next to the held object: near f* it may enter the object's bounding sphere
         f = plan.f_star[:3, 3]
         touch = (AllowedContact("right_hand", (float(f[0]), float(f[1]), float(f[2])), 0.15),)
+        T_pre = plan.f_star @ actions.translation(grasp.pregrasp_offset_m)
+        q_at_handover = kin.model.with_arm(q_full, "left", plan.q_left)
+        pre = None
+        idx = kin.model.group_indices("right")
+        rng = np.random.default_rng(0)
+        for k in range(PREGRASP_IK_TRIES):  # the solution nearest q_right first, then from random references
+            q_ref = plan.q_right if k == 0 else rng.uniform(kin.model.lower[idx], kin.model.upper[idx])
+            r = kin.model.ik("right", T_pre, q_ref=q_ref, q_full=q_full)
+            if r.found and kin.collision.is_free(kin.model.with_arm(q_at_handover, "right", r.q), touch):
+                pre = r
+                break
+        if pre is None:
+            return Failed("ik_failed", f"functional pregrasp at the handover: no collision-free IK solution in "
+                          f"{PREGRASP_IK_TRIES} tries")
+        actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
         left_goal, right_goal = actions.arm_goal(ctx, "left", plan.q_left), actions.arm_goal(ctx, "right", pre.q)
         failure = actions.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
                                       allowed=touch)
@@ -99,11 +110,9 @@ class Handover(SkillBehaviour):
             ctx.recorder.save_image("handover_done", frame.rgb, frame.depth)
         seen = actions.object_evidence(ctx, q_after, "right", frame, reg, T_world_palm @ np.linalg.inv(T_object_palm),
                                        SEEN_TOL_M, robot.table.top_z + 0.01)
-        if seen.absent and actions.points_near_hand(ctx, q_after, "right", frame, actions.object_box(reg)[1],
-                                                    robot.table.top_z + 0.01) < MIN_SEEN:
+        if seen.gone:
             return Failed("functional_grasp_missed", f"the camera sees through where the right hand should hold the "
-                          f"object ({seen.seen_through} points behind it, {seen.seen} on it)",
-                          {"points": seen.seen, "seen_through": seen.seen_through})
+                          f"object ({seen.describe()})", {"points": seen.seen, "seen_through": seen.seen_through})
         if not seen.present:
             # the right arm may hide its hand from the head camera: then the object must at least not lie on
             # the table (the fingers keep their stall positions when it falls out, so they cannot tell)
@@ -131,11 +140,9 @@ class Handover(SkillBehaviour):
         seen = actions.object_evidence(ctx, q, "left", frame, inputs[keys.REGISTRATION],
                                        T_world_ee @ inputs[keys.EXECUTED_GRASP]["T_ee_object"], HELD_TOL_M,
                                        ctx.robot.table.top_z + 0.01)
-        radius = actions.object_box(inputs[keys.REGISTRATION])[1]
-        # hidden by the arms is not absent (the fingers' hold stands), nor is an object turned in the grasp
-        if seen.absent and actions.points_near_hand(ctx, q, "left", frame, radius, ctx.robot.table.top_z + 0.01) \
-                < MIN_SEEN:
+        # hidden by the arms is not gone (the fingers' hold stands), nor is an object turned in the grasp
+        if seen.gone:
             return Failed("object_dropped", f"the camera sees through where the object should be in the left hand "
-                          f"at the handover pose ({seen.seen_through} points behind it, {seen.seen} on it)",
+                          f"at the handover pose ({seen.describe()})",
                           {"points": seen.seen, "seen_through": seen.seen_through})
         return None

@@ -13,7 +13,7 @@ import numpy as np
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.grasp.inhand import MIN_SEEN, fingers_hold
+from skills.grasp.inhand import fingers_hold
 from skills.observe.view_pose import ViewPoseParams, compute_view_pose
 
 DROP_TOL_M = 0.03  # before the in-hand correction the object is within a few centimetres of its grasp pose
@@ -61,13 +61,12 @@ class Observe(SkillBehaviour):
         # the fingers hold their stall positions even when the object slipped out: look for it where it should be
         seen = actions.object_evidence(ctx, q, "left", frame, reg, T_world_ee @ executed["T_ee_object"], DROP_TOL_M,
                                        ctx.robot.table.top_z + 0.01)
-        # absent where it should be, and nothing else next to the gripper either (it may have turned in the
-        # grasp: the in-hand correction measures that)
-        if seen.absent and actions.points_near_hand(ctx, q, "left", frame, radius, ctx.robot.table.top_z + 0.01) \
-                < MIN_SEEN:
+        # gone: absent where it should be, and nothing else next to the gripper either (turned in the grasp is
+        # not gone: the in-hand correction measures that)
+        if seen.gone:
             return Failed("object_dropped", f"the camera sees through where the object should be at the view pose "
-                          f"({seen.seen_through} points behind it, {seen.seen} on it)",
-                          {"points": seen.seen, "seen_through": seen.seen_through}, components)
+                          f"({seen.describe()})", {"points": seen.seen, "seen_through": seen.seen_through},
+                          components)
         return Done({keys.VIEW: {"T_world_ee": T_world_ee, "view_index": inputs["view_index"]},
                      keys.VIEW_FRAME: frame}, components,
                     feedback=f"view pose {inputs['view_index']} ({view.candidates_tried} candidates)")

@@ -204,8 +204,8 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
         c = joint_limit_proximity_cost(np.concatenate([rl.q, rr.q]), s.lower, s.upper, s.params.eps_rad)
         if (c < best.cost or best.T_j is None) and s.T_palm_pregrasp is not None:
             # the right hand comes from its pregrasp: a new incumbent must reach that too
-            if not s.robot.ik("right", f_w @ s.T_palm_pregrasp, q_ref=rr.q, params=s.ik, rng=s.rng,
-                              q_full=q_full).found:
+            rp = s.robot.ik("right", f_w @ s.T_palm_pregrasp, q_ref=rr.q, params=s.ik, rng=s.rng, q_full=q_full)
+            if not rp.found or not s.collision.is_free(s.robot.with_arm(q_full, "right", rp.q), touch):
                 s.rejected["pregrasp_right"] += 1
                 continue
         if c < best.cost or best.T_j is None:

@@ -35,7 +35,8 @@ def test_bench_planning_times_every_component_of_one_scene(tmp_path: Path) -> No
     for c in COMPONENTS:
         assert 0.0 < row[c]["seconds"] < 5.0 and row[c]["cpu_s"] > 0.0
         o = report["overall"][c]
-        assert o["seconds"]["n"] == 1 and o["seconds"]["median"] == o["seconds"]["p90"] == round(row[c]["seconds"], 4)
+        assert o["seconds"]["n"] == 1 and o["seconds"]["median"] == o["seconds"]["p90"]
+        assert o["seconds"]["median"] == pytest.approx(row[c]["seconds"], abs=1e-4)  # both are rounded
         assert o["median_met"] == (o["seconds"]["median"] <= o["target_s"])
 
 

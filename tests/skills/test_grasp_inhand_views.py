@@ -36,3 +36,14 @@ def test_points_on_the_hand_do_not_count_as_the_object() -> None:
     # per-sphere radii
     assert outside_regions(observed, np.vstack([hand, [[0.0, 0.0, 1.0]]]), np.array([0.0, 1.0])).sum() == 0
     assert outside_regions(observed, np.zeros((0, 3)), 0.1).all()
+
+
+def test_evidence_tells_present_absent_and_gone_apart() -> None:
+    from executive.blackboard.actions import ObjectEvidence
+
+    assert ObjectEvidence(500, 0).present and not ObjectEvidence(500, 900).absent
+    hidden = ObjectEvidence(5, 10)  # neither seen nor seen through: the robot hides it
+    assert not hidden.present and not hidden.absent and not hidden.gone
+    turned = ObjectEvidence(5, 900, near_hand=400)  # not where expected, but something is in the hand
+    assert turned.absent and not turned.gone
+    assert ObjectEvidence(5, 900, near_hand=3).gone
