@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -35,6 +35,7 @@ from skills.errors import InvalidInput
 from skills.kinematics.collision import AllowedContact, CollisionModel
 from skills.kinematics.ik import IkParams, reachable
 from skills.kinematics.model import RobotModel
+from skills.kinematics.srs_ik import SrsArm, srs_arm, srs_ik
 from skills.plan_handover.cost import joint_limit_proximity_cost
 from skills.plan_handover.params import HANDOVER_INFEASIBLE, REJECT_KEYS, HandoverParams, HandoverPlan
 from skills.plan_handover.transforms import sample_local_transforms, sample_transforms, upright_rotations
@@ -61,6 +62,7 @@ class _Search:
     points_ee: np.ndarray | None = None  # (P, 3) the same in the current grasp's left_ee frame
     n_evaluated: int = 0
     T_palm_pregrasp: np.ndarray | None = None  # (4, 4) right pregrasp in the functional palm frame, checked by IK
+    srs: dict[str, SrsArm | None] = field(default_factory=dict)  # closed-form IK geometry per arm (None: DLS)
 
 
 def _xyz(T: np.ndarray) -> tuple[float, float, float]:
@@ -113,7 +115,8 @@ def _make_search(robot: RobotModel, collision: CollisionModel, params: HandoverP
         robot.T_last_frame(q_full, "right", robot.default_frame("right")),
         np.concatenate([robot.lower[left], robot.lower[right]]),
         np.concatenate([robot.upper[left], robot.upper[right]]),
-        dict.fromkeys(REJECT_KEYS, 0), points, pad)
+        dict.fromkeys(REJECT_KEYS, 0), points, pad,
+        srs={arm: srs_arm(robot, arm, robot.default_frame(arm), q_full) for arm in ("left", "right")})
 
 
 def _held_points_collide(s: _Search, q_full: np.ndarray, T_world_ee: np.ndarray, T_world_palm: np.ndarray) -> bool:
@@ -172,6 +175,24 @@ class _Best:
     T_f: np.ndarray | None = None
 
 
+SWIVEL_GRID_RAD = np.linspace(-np.pi, np.pi, 36, endpoint=False)  # elbow positions tried by the closed form
+
+
+def _arm_ik(s: _Search, arm: str, T_world_tool: np.ndarray, q_ref: np.ndarray, q_full: np.ndarray) -> np.ndarray | None:
+    """The arm's IK solution (7,) nearest ``q_ref`` for the tool pose, or None: in closed form over a grid
+    of elbow swivels when the arm is an S-R-S chain (exact, ~10x cheaper than iterating), else damped
+    least squares."""
+    arm_geometry = s.srs.get(arm)
+    if arm_geometry is None:
+        r = s.robot.ik(arm, T_world_tool, q_ref=q_ref, params=s.ik, rng=s.rng, q_full=q_full)
+        return r.q if r.found else None
+    qs, ok = srs_ik(arm_geometry, T_world_tool, SWIVEL_GRID_RAD)
+    if not ok.any():
+        return None
+    qs = qs[ok]
+    return qs[int(np.argmin(np.linalg.norm(qs - q_ref, axis=1)))]
+
+
 def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray, transforms: np.ndarray,
                        best: _Best, q_ref: tuple[np.ndarray, np.ndarray]) -> None:
     """Inner loop of Algorithm 1 for one supportive grasp: evaluate every T_j, update ``best``."""
@@ -187,31 +208,31 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
         if not reachable(s.robot, "right", f_w, s.T_last_right, s.ik.reach_margin_m)[0]:
             s.rejected["reach_right"] += 1
             continue
-        rl = s.robot.ik("left", q_w, q_ref=ref_left, params=s.ik, rng=s.rng, q_full=s.q_base)
-        if not rl.found:
+        ql = _arm_ik(s, "left", q_w, ref_left, s.q_base)
+        if ql is None:
             s.rejected["ik_left"] += 1
             continue
-        rr = s.robot.ik("right", f_w, q_ref=ref_right, params=s.ik, rng=s.rng, q_full=s.q_base)
-        if not rr.found:
+        qr = _arm_ik(s, "right", f_w, ref_right, s.q_base)
+        if qr is None:
             s.rejected["ik_right"] += 1
             continue
-        q_full = s.robot.with_arm(s.robot.with_arm(s.q_base, "left", rl.q), "right", rr.q)
+        q_full = s.robot.with_arm(s.robot.with_arm(s.q_base, "left", ql), "right", qr)
         touch = [AllowedContact("right_hand", _xyz(f_w), s.params.right_contact_radius_m)]
         if not s.collision.is_free(q_full, touch) or _held_points_collide(s, q_full, q_w, f_w):
             s.rejected["collision"] += 1
             continue
         s.n_evaluated += 1
-        c = joint_limit_proximity_cost(np.concatenate([rl.q, rr.q]), s.lower, s.upper, s.params.eps_rad)
+        c = joint_limit_proximity_cost(np.concatenate([ql, qr]), s.lower, s.upper, s.params.eps_rad)
         if (c < best.cost or best.T_j is None) and s.T_palm_pregrasp is not None:
             # the right hand comes from its pregrasp: a new incumbent must reach that too
-            rp = s.robot.ik("right", f_w @ s.T_palm_pregrasp, q_ref=rr.q, params=s.ik, rng=s.rng, q_full=q_full)
-            if not rp.found or not s.collision.is_free(s.robot.with_arm(q_full, "right", rp.q), touch):
+            q_pre = _arm_ik(s, "right", f_w @ s.T_palm_pregrasp, qr, q_full)
+            if q_pre is None or not s.collision.is_free(s.robot.with_arm(q_full, "right", q_pre), touch):
                 s.rejected["pregrasp_right"] += 1
                 continue
         if c < best.cost or best.T_j is None:
-            best.cost, best.T_j, best.q_left, best.q_right = c, T_j.copy(), rl.q, rr.q
+            best.cost, best.T_j, best.q_left, best.q_right = c, T_j.copy(), ql, qr
             best.index, best.T_q, best.T_f = index, q_w, f_w
-            ref_left, ref_right = rl.q, rr.q  # warm start the next IK queries
+            ref_left, ref_right = ql, qr  # the next nearest solutions stay close to the incumbent
 
 
 def _plan(s: _Search, t0: float, best: _Best, T_world_object: np.ndarray | None,
