@@ -291,5 +291,10 @@ def test_object_fault_on_the_stand_in_is_answered_by_replanning(fault: str) -> N
     if fault == "grasp_slip" or grasp:
         assert grasp[:1] == ["grasp_missed"] and trial.coverage.get("ReplanOnMiss", 0) >= 1, (grasp, trial.coverage)
         assert trial.result["stages"]["grasp"]["attempts"] >= 2
-    else:
-        assert trial.result["stages"]["refine"]["attempts"] >= 1
+    else:  # the fingers caught the pushed object: the view pose looks at it (held, or gone: ReplanOnMiss)
+        assert trial.result["stages"]["observe"]["attempts"] >= 1, (trial.result["stages"], failures)
+        observed = [f["cause"] for f in failures if f["stage"] == "observe"]
+        if observed[:1] == ["object_dropped"]:
+            assert trial.coverage.get("ReplanOnMiss", 0) >= 1, trial.coverage
+        else:
+            assert trial.result["stages"]["refine"]["attempts"] >= 1, (trial.result["stages"], failures)
