@@ -11,15 +11,12 @@ Every figure is measured over real zenoh on loopback against a driver in a spawn
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import signal
 import socket
 import statistics
-import sys
 import threading
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -28,6 +25,7 @@ from drivers.client import RobotClient
 from drivers.serve import KINEMATIC, ServerProcess, ServeSpec
 from drivers.types import TrajectoryData
 from drivers.zconfig import loopback
+from executive.bench import emit
 from skills.errors import InvalidInput
 from skills.kinematics.robot_config import RobotConfig, load_robot_config
 
@@ -190,9 +188,5 @@ def run(args: argparse.Namespace) -> int:
               "state_rate_hz": result["state_rate_hz"] >= TARGETS["state_rate_hz"],
               "crash": max(crash_ms) <= TARGETS["crash_ms"], "freeze": max(freeze_ms) <= TARGETS["freeze_ms"]}
     result["details"]["meets_target"] = checks
-    text = json.dumps(result, indent=2)
-    if getattr(args, "json", None):
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(text + "\n")
-    sys.stdout.write(text + "\n")
+    emit(result, getattr(args, "json", None))
     return 0

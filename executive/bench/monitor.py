@@ -22,18 +22,16 @@ a plain tick.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
-import sys
 import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, Future
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from executive.bench import emit
 from skills.errors import InvalidInput
 
 HELP = "per-tick cost of publishing the tree (bt/snapshot, bt/events) over zenoh on loopback"
@@ -220,9 +218,5 @@ def run(args: argparse.Namespace) -> int:
     if args.category not in CATEGORIES:
         raise InvalidInput(f"unknown category {args.category!r}; valid categories: {', '.join(CATEGORIES)}")
     result = run_bench(args.ticks, args.rate_hz, args.category, int(getattr(args, "seed", 0)))
-    text = json.dumps(result, indent=2)
-    if getattr(args, "json", None):
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(text + "\n")
-    sys.stdout.write(text + "\n")
+    emit(result, getattr(args, "json", None))
     return 0

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from executive.blackboard.failures import jsonable
 from skills.errors import InvalidInput
 from skills.objects.instance import CATEGORIES
 
@@ -177,18 +178,6 @@ def run_category(name: str, yaws: tuple[float, ...], seed: int, repeat: int, kin
     return out
 
 
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, float):
-        return round(x, 5)
-    return x
-
-
 def run(args: argparse.Namespace) -> int:
     from executive.config import load_tree_config
     from skills.kinematics.collision import CollisionModel
@@ -235,5 +224,5 @@ def run(args: argparse.Namespace) -> int:
               f"p90 {'met' if o['p90_met'] else 'NOT met'})")
     path = getattr(args, "json", None)
     if path:
-        Path(path).write_text(json.dumps(_jsonable(report), indent=2) + "\n")
+        Path(path).write_text(json.dumps(jsonable(report, digits=5), indent=2) + "\n")
     return 0

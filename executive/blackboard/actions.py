@@ -100,19 +100,6 @@ def object_seen_in_hand(ctx: SkillContext, q: dict[str, float], side: str, frame
     return surface_points_seen(_cloud(frame, min_z_world), surface, tol_m, exclude, radius)
 
 
-def points_near_hand(ctx: SkillContext, q: dict[str, float], side: str, frame: Any, radius_m: float,
-                     min_z_world: float = -np.inf) -> int:
-    """Depth points within ``radius_m`` of ``side``'s tool frame that are not the hands (something held)."""
-    from skills.grasp.inhand import outside_regions
-
-    kin = kinematics(ctx)
-    tool = kin.model.fk(q, ctx.robot.frames["left_ee" if side == "left" else "right_palm_center"])[:3, 3]
-    cloud = _cloud(frame, min_z_world)
-    near = cloud[np.linalg.norm(cloud - tool, axis=1) < radius_m]
-    exclude, radius = _hand_regions(ctx, q, side)
-    return int(outside_regions(near, exclude, radius).sum())
-
-
 @dataclass(frozen=True)
 class ObjectEvidence:
     """What a depth frame says about the object at an expected pose.
@@ -148,18 +135,22 @@ class ObjectEvidence:
 
 def object_evidence(ctx: SkillContext, q: dict[str, float], side: str, frame: Any, registration: Any,
                     T_world_object: np.ndarray, tol_m: float, min_z_world: float = -np.inf) -> ObjectEvidence:
-    """Points seen on the registered surface at ``T_world_object`` (see :func:`object_seen_in_hand`),
-    surface points seen through (the camera sees past where the object should be), and, when it is
-    absent there, points within the object's bounding radius of ``side``'s hand."""
-    from skills.grasp.inhand import surface_points_seen_through
+    """Points seen on the registered surface at ``T_world_object`` (as :func:`object_seen_in_hand`
+    counts them), surface points seen through (the camera sees past where the object should be), and,
+    when it is absent there, points that are not the hands within the object's bounding radius of
+    ``side``'s tool frame (something held, perhaps turned in the grasp)."""
+    from skills.grasp.inhand import outside_regions, surface_points_seen, surface_points_seen_through
 
-    seen = object_seen_in_hand(ctx, q, side, frame, registration, T_world_object, tol_m, min_z_world)
     surface = transform_points(T_world_object, registration.mesh_in_object_frame().vertices)
+    cloud = _cloud(frame, min_z_world)
+    exclude, radius = _hand_regions(ctx, q, side)
+    seen = surface_points_seen(cloud, surface, tol_m, exclude, radius)
     through = surface_points_seen_through(frame.depth, frame.K, frame.T_world_camera, surface, SEE_THROUGH_M)
     evidence = ObjectEvidence(seen, through)
     if evidence.absent:
-        near = points_near_hand(ctx, q, side, frame, object_box(registration)[1], min_z_world)
-        evidence = ObjectEvidence(seen, through, near)
+        tool = kinematics(ctx).model.fk(q, ctx.robot.frames["left_ee" if side == "left" else "right_palm_center"])
+        near = cloud[np.linalg.norm(cloud - tool[:3, 3], axis=1) < object_box(registration)[1]]
+        evidence = ObjectEvidence(seen, through, int(outside_regions(near, exclude, radius).sum()))
     return evidence
 
 

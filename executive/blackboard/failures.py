@@ -58,18 +58,21 @@ class FailureRecord:
         return _jsonable(asdict(self))
 
 
-def _jsonable(value: Any) -> Any:
-    """Best-effort conversion of numpy values and containers to plain JSON types."""
+def _jsonable(value: Any, digits: int | None = None) -> Any:
+    """Best-effort conversion of numpy values and containers to plain JSON types; with ``digits``,
+    Python floats are rounded to that many decimals (numpy scalars and arrays are passed through)."""
     import numpy as np
 
     if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        return {str(k): _jsonable(v, digits) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [_jsonable(v, digits) for v in value]
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
         return value.item()
+    if isinstance(value, float) and digits is not None:
+        return round(value, digits)
     if isinstance(value, float | int | str | bool) or value is None:
         return value
     return str(value)

@@ -115,24 +115,9 @@ def surface_points_seen_through(depth: np.ndarray, K: np.ndarray, T_world_camera
                                 surface_world: np.ndarray, behind_m: float) -> int:
     """How many expected surface points the camera sees *through*: at their pixel the measured depth
     lies more than ``behind_m`` behind them, so nothing is where they should be (free-space evidence
-    that the object is absent). Points hidden behind something nearer, off the image or without a
-    depth reading say nothing either way.
+    that the object is absent; :func:`skills.perceive.cloud.count_seen_through`). Points hidden behind
+    something nearer, off the image, closer than 5 cm to the camera or without a depth reading say
+    nothing either way."""
+    from skills.perceive.cloud import count_seen_through
 
-    Args:
-        depth: (H, W) depth image [m] (NaN or 0 where missing).
-        K: (3, 3) intrinsics. T_world_camera: (4, 4) optical frame (z forward).
-        surface_world: (M, 3) points of the object's surface where it should be [m].
-        behind_m: margin behind the expected point that counts as seeing through [m].
-    """
-    R, t = T_world_camera[:3, :3], T_world_camera[:3, 3]
-    p = (np.asarray(surface_world, dtype=float) - t) @ R  # camera frame
-    p = p[p[:, 2] > 0.05]
-    if len(p) == 0:
-        return 0
-    u = np.round(K[0, 0] * p[:, 0] / p[:, 2] + K[0, 2]).astype(int)
-    v = np.round(K[1, 1] * p[:, 1] / p[:, 2] + K[1, 2]).astype(int)
-    h, w = depth.shape
-    inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
-    d = depth[v[inside], u[inside]].astype(float)
-    valid = np.isfinite(d) & (d > 0)
-    return int(np.sum(d[valid] > p[inside][valid, 2] + behind_m))
+    return count_seen_through(surface_world, depth, K, T_world_camera, behind_m, min_z_m=0.05)[1]

@@ -62,3 +62,17 @@ def project_to_image(points_world: np.ndarray, K: np.ndarray, T_world_camera: np
     pixel_index = np.full(len(p), -1, dtype=np.int64)
     pixel_index[inside] = v[inside].astype(np.int64) * w + u[inside].astype(np.int64)
     return pixel_index, z, inside
+
+
+def count_seen_through(points_world: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
+                       margin_m: float, min_z_m: float = 1e-6) -> tuple[int, int]:
+    """Free-space evidence against points: (how many project into the image at least ``min_z_m`` in
+    front of the camera, how many of those the camera sees *through*: a valid depth reading more than
+    ``margin_m`` behind the point, so nothing is there). Points hidden behind something nearer, or
+    without a reading, are neither seen through nor counted against."""
+    pix, z, inside = project_to_image(np.asarray(points_world, dtype=float).reshape(-1, 3), K, T_world_camera,
+                                      np.asarray(depth).shape)
+    inside &= z > min_z_m
+    observed = np.asarray(depth, dtype=float).reshape(-1)[pix[inside]]
+    measured = np.isfinite(observed) & (observed > 0.0)
+    return int(np.count_nonzero(inside)), int(np.count_nonzero(measured & (observed > z[inside] + margin_m)))

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from skills.perceive.cloud import project_to_image
+from skills.perceive.cloud import count_seen_through
 
 
 @dataclass(frozen=True)
@@ -143,10 +143,7 @@ def free_space_violation(model: ModelPoints, T_world_object: np.ndarray, depth: 
     facing = np.einsum("ij,ij->i", T_world_camera[:3, 3] - points, normals) > 0.0
     if not np.any(facing):
         return 1.0
-    pix, z_model, inside = project_to_image(points[facing], K, T_world_camera, depth.shape)
-    if not np.any(inside):
+    n_inside, n_through = count_seen_through(points[facing], depth, K, T_world_camera, margin_m)
+    if n_inside == 0:
         return 1.0
-    observed = np.asarray(depth, dtype=float).reshape(-1)[pix[inside]]
-    measured = np.isfinite(observed) & (observed > 0.0)
-    seen_through = measured & (observed > z_model[inside] + margin_m)
-    return float(np.count_nonzero(seen_through)) / float(np.count_nonzero(inside))
+    return float(n_through) / float(n_inside)
