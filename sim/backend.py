@@ -39,10 +39,13 @@ class SimBackend:
         gui: open a PyBullet window instead of DIRECT.
         seed: seeds the depth noise until a scene spec brings its own seed.
         world_params: physics settings (timestep, solver iterations).
+        debug_trace: write the ground-truth trace of sim/trace.py to this JSONL file (debugging only).
+        debug_trace_images: with ``debug_trace``, also a third-person image at each hand command and trajectory start.
     """
 
     def __init__(self, robot_config: RobotConfig | None = None, gui: bool = False, seed: int = 0,
-                 world_params: WorldParams | None = None) -> None:
+                 world_params: WorldParams | None = None, debug_trace: str | None = None,
+                 debug_trace_images: bool = False) -> None:
         params = world_params if world_params is not None else WorldParams(gui=gui)
         self.world = SimWorld(robot_config, params)
         self.config = self.world.config
@@ -57,6 +60,11 @@ class SimBackend:
         self._carry_s = 0.0
         self._disturbance: Any = None  # sim/disturb.py, stepped per substep while active
         self.robot.reset(self.config.home)
+        self.trace: Any = None
+        if debug_trace:
+            from sim.trace import GroundTruthTrace
+
+            self.trace = GroundTruthTrace(self, debug_trace, images=debug_trace_images)
 
     # ---- protocol: robot ------------------------------------------------------------------
     def joint_names(self) -> tuple[str, ...]:
@@ -93,6 +101,8 @@ class SimBackend:
         if self._disturbance is not None and not self._disturbance.step(self, h):
             self._disturbance = None
         self.world.step()
+        if self.trace is not None:
+            self.trace.after_substep()
 
     def joint_state(self) -> JointStateData:
         q, dq, tau = self.robot.state()
@@ -120,6 +130,9 @@ class SimBackend:
         q_now = self.robot.targets()[self._traj_cols]
         self._traj = with_start(traj, q_now)
         self._traj_t0 = self.world.time_s
+        if self.trace is not None:
+            self.trace.event("trajectory", joints=len(names), duration_s=round(float(times[-1]), 3),
+                             groups=sorted({n.split("_")[0] for n in names}))
 
     def trajectory_done(self) -> bool:
         return self._traj is None
@@ -144,6 +157,8 @@ class SimBackend:
             self.hands[side].command(positions, max_efforts, self.world.time_s)
         except ValueError as e:
             raise InvalidInput(str(e)) from e
+        if self.trace is not None:
+            self.trace.event("hand", side=side, mean_position=round(float(np.mean(list(positions.values()))), 3))
 
     def hand_settled(self, side: str) -> HandResult | None:
         if side not in self.hands:
@@ -231,6 +246,8 @@ class SimBackend:
         if self.object is None:
             raise InvalidInput("evaluate: no object in the scene (call reset_scene first)")
         client = self.world.client
+        if self.trace is not None:
+            self.trace.event("evaluate")
         before = self.contacts()
         held = ev.held_by_right_alone(before)
         h = self.world.params.timestep_s
@@ -258,6 +275,8 @@ class SimBackend:
 
     def close(self) -> None:
         """Disconnect PyBullet."""
+        if self.trace is not None:
+            self.trace.close()
         self.world.close()
 
     def __enter__(self) -> SimBackend:

@@ -48,6 +48,7 @@ class SimWorld:
                                      numSolverIterations=self.params.solver_iterations,
                                      numSubSteps=0, physicsClientId=self.client)
         self.table_id = self._make_table()
+        self.floor_id = self._make_floor()
         self.robot = SimRobot(self.client, self.config)
         self.steps = 0
 
@@ -59,6 +60,14 @@ class SimWorld:
                                    physicsClientId=self.client)
         body = pb.createMultiBody(0.0, col, vis, basePosition=list(table.center_xyz),
                                   physicsClientId=self.client)
+        pb.changeDynamics(body, -1, lateralFriction=TABLE_FRICTION, physicsClientId=self.client)
+        return int(body)
+
+    def _make_floor(self) -> int:
+        """A floor at z = 0 that an object knocked off the table lands on (collision only: not rendered, so
+        perception sees the table scene it was made for)."""
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[3.0, 3.0, 0.05], physicsClientId=self.client)
+        body = pb.createMultiBody(0.0, col, -1, basePosition=[0.0, 0.0, -0.05], physicsClientId=self.client)
         pb.changeDynamics(body, -1, lateralFriction=TABLE_FRICTION, physicsClientId=self.client)
         return int(body)
 

@@ -14,6 +14,7 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate
   plan_handover:
-    min_functional_distance_m: 0.06  # keep the supportive gripper off the trigger / handle the right hand takes
+    min_functional_distance_m: 0.08  # keep the supportive gripper off the trigger / handle the right hand takes
     object_up_tolerance_deg: 30.0    # hand the object over upright, as the functional grasp was made and tested
     palm_facing_world: [0.0, 1.0, 0.0]  # half the upright samples turn the right palm toward the robot's left
+    quality_weight: 0.5              # prefer firm supportive grasps: + 0.5 (1 - quality / best) to Eq. 2

@@ -82,6 +82,22 @@ def _hand_regions(ctx: SkillContext, q: dict[str, float], side: str) -> tuple[np
             np.concatenate([np.full(len(hand), HAND_EXCLUDE_M), radii[hands] + SELF_FILTER_PAD_M]))
 
 
+def depth_without_hand(ctx: SkillContext, q: dict[str, float], frame: Any, side: str) -> np.ndarray:
+    """A copy of ``frame.depth`` with the pixels of ``side``'s hand (inside its collision spheres, padded)
+    set missing: the in-hand measurement at the handover pose must not fit the other hand."""
+    from skills.perceive.cloud import depth_to_world
+
+    kin = kinematics(ctx)
+    centres, radii = kin.collision.sphere_centers(kin.model.full_q(q))
+    mine = np.asarray(kin.collision.spheres.group) == f"{side}_hand"
+    depth = np.array(frame.depth, dtype=np.float32, copy=True)
+    points, pixels = depth_to_world(depth, frame.K, frame.T_world_camera)
+    if len(points) and mine.any():
+        d = np.linalg.norm(points[:, None, :] - centres[mine][None], axis=2) - radii[mine][None] - SELF_FILTER_PAD_M
+        depth.reshape(-1)[pixels[(d <= 0.0).any(axis=1)]] = 0.0
+    return depth
+
+
 def _cloud(frame: Any, min_z_world: float) -> np.ndarray:
     from skills.grasp.inhand import depth_points_world
 
@@ -161,6 +177,38 @@ def object_box(registration: Any) -> tuple[np.ndarray, float]:
     return center, float(np.linalg.norm(v - center, axis=1).max())
 
 
+def object_spheres(registration: Any, k: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """K spheres covering the registered mesh, in its object frame: the vertices cut into K slabs along
+    their principal axis, each slab's box centre and bounding radius. Returns (centres (K, 3), radii (K,))."""
+    v = np.asarray(registration.mesh_in_object_frame().vertices, dtype=float)
+    mean = v.mean(axis=0)
+    axis = np.linalg.svd(v - mean, full_matrices=False)[2][0]
+    s = (v - mean) @ axis
+    edges = np.linspace(s.min(), s.max(), k + 1)
+    centres, radii = [], []
+    for i in range(k):
+        part = v[(s >= edges[i]) & (s <= edges[i + 1])]
+        if len(part) == 0:
+            continue
+        c = 0.5 * (part.min(axis=0) + part.max(axis=0))
+        centres.append(c)
+        radii.append(float(np.linalg.norm(part - c, axis=1).max()) + 1e-3)
+    return np.array(centres), np.array(radii)
+
+
+def record_estimate(ctx: SkillContext, stage: str, **poses: Any) -> None:
+    """Write what a skill believes (poses as 4x4 lists, points) to the run record as an ``estimate`` event,
+    stamped with the robot time: comparing a run with the stand-in's ground truth starts from these."""
+    if ctx.recorder is None:
+        return
+    try:
+        robot_t = float(ctx.client.joint_state().stamp_s)
+    except Exception:  # noqa: BLE001 - a record line never fails a skill
+        robot_t = None
+    ctx.recorder.event("estimate", stage=stage, robot_t=robot_t,
+                       **{k: np.round(np.asarray(v, dtype=float), 5).tolist() for k, v in poses.items()})
+
+
 def measured_q(ctx: SkillContext) -> dict[str, float]:
     """The robot's measured joint positions by name [rad]."""
     return ctx.client.joint_state().as_dict()
@@ -195,7 +243,7 @@ def execute(ctx: SkillContext, trajectory: Any, cancel: threading.Event, what: s
 
 
 def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Event, what: str,
-                allowed: tuple[Any, ...] = (), fix_start_rad: float = 0.0) -> Failed | None:
+                allowed: tuple[Any, ...] = (), fix_start_rad: float = 0.0, speed: float = 1.0) -> Failed | None:
     """Plan a collision-free joint path from the measured state to ``goal``, time it, execute it.
 
     Args:
@@ -203,6 +251,8 @@ def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Eve
         allowed: collision regions where the hands may touch (grasping).
         fix_start_rad: when the start is in collision (a hand just let go of the object next to the
             other hand), step out of it by at most this much first (the planner's start fix).
+        speed: fraction (0, 1] of the velocity limits (acceleration and jerk scale with its square and
+            cube): carrying an object gently keeps it where the gripper holds it.
     """
     import dataclasses
 
@@ -223,11 +273,23 @@ def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Eve
         return Failed("motion_plan_failed", f"{what}: {result.reason}", {"seconds": result.seconds})
     if cancel.is_set():
         return Failed("motion_execution_failed", f"{what}: cancelled")
-    return _time_and_execute(ctx, result.path, result.joint_names, cancel, what)
+    return _time_and_execute(ctx, result.path, result.joint_names, cancel, what, speed)
+
+
+def scaled_limits(limits: dict[str, Any], speed: float) -> dict[str, Any]:
+    """Joint limits with velocity x speed, acceleration x speed^2, jerk x speed^3 (positions unchanged)."""
+    import dataclasses
+
+    if not 0.0 < speed <= 1.0:
+        raise ValueError(f"speed must lie in (0, 1], got {speed}")
+    if speed == 1.0:
+        return dict(limits)
+    return {j: dataclasses.replace(lim, velocity=lim.velocity * speed, acceleration=lim.acceleration * speed ** 2,
+                                   jerk=lim.jerk * speed ** 3) for j, lim in limits.items()}
 
 
 def _time_and_execute(ctx: SkillContext, path: np.ndarray, joints: tuple[str, ...], cancel: threading.Event,
-                      what: str) -> Failed | None:
+                      what: str, speed: float = 1.0) -> Failed | None:
     from skills.motion.timing import time_path
 
     lo = np.array([ctx.robot.limits[j].lower for j in joints])
@@ -237,7 +299,7 @@ def _time_and_execute(ctx: SkillContext, path: np.ndarray, joints: tuple[str, ..
     if over[k, j] > LIMIT_SLACK_RAD:  # a planner or IK bug: report it as a typed failure with the evidence
         return Failed("motion_plan_failed", f"{what}: waypoint {k} has {joints[j]} {over[k, j]:.2g} rad outside "
                       "its position limits", {"joint": joints[j], "waypoint": int(k), "excess_rad": float(over[k, j])})
-    timed = time_path(np.clip(path, lo, hi), joints, ctx.robot.limits)
+    timed = time_path(np.clip(path, lo, hi), joints, scaled_limits(dict(ctx.robot.limits), speed))
     if not timed.found:
         return Failed("motion_plan_failed", f"{what}: timing failed: {timed.reason}")
     return execute(ctx, timed.trajectory, cancel, what)

@@ -24,6 +24,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="instance folder or held-out test instance name (default: white / dark_green)")
     parser.add_argument("--yaw", type=float, default=0.0, help="yaw of the lying object [deg] (default 0)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    parser.add_argument("--debug-trace", default=None, metavar="FILE",
+                        help="debugging only: the stand-in writes its ground truth (object pose, contacts) as JSONL")
+    parser.add_argument("--debug-trace-images", action="store_true",
+                        help="with --debug-trace: a third-person image at each hand command and trajectory start")
 
 
 def free_port() -> int:
@@ -79,6 +83,10 @@ def run(args: argparse.Namespace) -> int:
     injector = make_injector(args)
     port = free_port()
     sim_faults = injector.sim_args() if injector is not None else []
+    if args.debug_trace:
+        sim_faults += ["--debug-trace", str(Path(args.debug_trace).resolve())]
+        if args.debug_trace_images:
+            sim_faults.append("--debug-trace-images")
     proc = start_stand_in(args.category, instance, args.yaw, args.seed, port, args.gui, sim_faults)
     try:
         code = wait_listening(proc, port, timeout_s=120.0)

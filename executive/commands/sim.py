@@ -40,6 +40,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-shm", action="store_true", help="send images as plain bytes, not shared memory")
     parser.add_argument("--inject", action="extend", nargs="+", default=[], metavar="FAULT",
                         help="inject driver/stand-in faults NAME[@trigger][:probability], seeded by --seed")
+    parser.add_argument("--debug-trace", default=None, metavar="FILE",
+                        help="debugging only: write the stand-in's ground truth (object pose, contacts) as JSONL")
+    parser.add_argument("--debug-trace-images", action="store_true",
+                        help="with --debug-trace: a third-person image at each hand command and trajectory start")
     parser.add_argument("--secure", action="store_true",
                         help="admit only known users and apply config/zenoh/access_control.json5")
     parser.add_argument("--credentials", default=None, metavar="FILE",
@@ -94,7 +98,9 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInput(str(e)) from e
     scene = {"category": args.category, "instance": args.instance or DEFAULT_INSTANCE[args.category],
              "yaw_deg": float(args.yaw), "seed": int(args.seed)}
-    spec = ServeSpec(backend=SIM_BACKEND, backend_kwargs={"gui": bool(args.gui), "seed": int(args.seed)},
+    spec = ServeSpec(backend=SIM_BACKEND, backend_kwargs={"gui": bool(args.gui), "seed": int(args.seed),
+                                                             "debug_trace": args.debug_trace,
+                                                             "debug_trace_images": bool(args.debug_trace_images)},
                      port=args.port, listen=listen, params=params, scene=scene, faults=driver_faults(args.inject),
                      fault_seed=int(args.seed))
     sys.stderr.write(f"regrasp sim: loading {scene['category']} {scene['instance']!r} "

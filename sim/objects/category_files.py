@@ -6,23 +6,17 @@ the hand geometry of ``config/robot/dualarm.urdf`` (constants below, in the palm
 x = palm normal, z = along the fingers, y = z x x; the index finger sits at palm y = +0.03 m,
 the finger roots at palm z = +0.04 m, the palm surface at palm x = 0):
 
-- spray bottle: the palm lies on the bottle's right-back side (its normal turned
-  ``SPRAY_PALM_YAW_DEG`` from the object's +y toward +x: the palm faces front-left), the fingers
-  point forward past the neck, the index on top at the functional point's height hooks around
-  the trigger's front face, middle/ring/little wrap the neck and shoulder, and the thumb (on the
-  index side, near the wrist) comes over the back of the sprayer head and presses it forward
-  against the index's pull, so the bottle hangs from the head without swinging in the hand.
-- watering can: the palm presses the rear handle's outer side with the fingers pointing +y
-  (forearm toward the robot's right) and wrapping the bar, the bar 1 cm in front of the palm
-  centre (the finger roots are 4.5 cm in front), the palm surface 8 mm off the bar, the palm
-  rolled ``CAN_PALM_ROLL_DEG`` about its normal; palm y runs down the handle, so the index is
-  lowest and the thumb (on the index side, near the wrist) closes from below.
-The offsets, finger targets and efforts were tuned by running tests/objects/test_functional_grasp.py
-(the scripted grasp) in the stand-in on the canonical model only; the spray grasp was picked by a
-seeded random search over palm yaw/offset and finger targets, then by how many of ten perturbations
-of the palm pose (+-4 mm along each axis, 4 deg about each axis) kept it functional (10 of 10; the can's
-grasp the same way, 10 of 10); see
-ARTIFACTS.md for the measured outcome.
+- spray bottle: the palm lies on the bottle's side behind the neck (its normal near the object's +y),
+  the fingers point forward past the neck, the index at the functional point's height hooks around the
+  trigger's front face, middle/ring/little wrap the neck and shoulder, and the thumb (on the index side)
+  closes over the back of the sprayer head.
+- watering can: the palm presses the rear handle's outer side with the fingers wrapping the bar; palm
+  y runs down the handle, so the index is lowest and the thumb closes from below.
+Both grasps (``GRASP``) were found by ``python -m sim.objects.functional_search`` (seeded; the command
+lines and the figures are in each ARTIFACTS.md): the open hand keeps its clearance from the object at the
+grasp and along the approach (a hand that runs into the object pushes it out of the compliant supportive
+gripper), and the scripted grasp is functional with the object in a soft holder, on the canonical model
+and three training instances, and under palm-pose perturbations. Held-out instances were never used.
 The perception size prior spans every committed instance's sorted extents with a 15 % margin.
 """
 
@@ -41,21 +35,32 @@ ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"
 RIGHT_HAND = ["right_thumb_joint0", "right_thumb_joint1", "right_thumb_joint2", "right_index_joint1",
               "right_index_joint2", "right_middle_joint1", "right_middle_joint2", "right_ring_joint1",
               "right_ring_joint2", "right_little_joint1", "right_little_joint2"]
-# palm centre relative to the functional point, in the palm frame [m]
-PALM_FROM_POINT_M = {"spray_bottle": np.array([-0.028, -0.034, -0.061]),
-                     "watering_can": np.array([-0.008, -0.012, -0.010])}
-# columns: palm x, y, z axes in the object frame
-CAN_PALM_ROLL_DEG = 1.7  # rotation of the can palm about its own normal
-SPRAY_PALM_YAW_DEG = -17.7  # rotation of the spray palm about the object z axis (toward the back)
-R_OBJECT_PALM = {"spray_bottle": Rotation.from_euler("z", SPRAY_PALM_YAW_DEG, degrees=True).as_matrix()
-                 @ np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),
-                 "watering_can": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
-                 @ Rotation.from_euler("x", CAN_PALM_ROLL_DEG, degrees=True).as_matrix()}
+# palm frame at yaw 0 / roll 0: columns = palm x (normal), y, z (fingers) in the object frame
+R_BASE = {"spray_bottle": np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),
+          "watering_can": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])}
+# the functional grasps found by `python -m sim.objects.functional_search` (see ARTIFACTS.md): palm
+# rotation R = Rz(yaw) R_BASE Rx(roll) in the object frame, the palm centre's offset from the functional
+# point in the palm frame [m], the closed finger targets [rad] (the fingers stop on contact under their efforts)
+GRASP = {
+    "spray_bottle": {"yaw_deg": -4.64, "roll_deg": -9.18, "offset_m": (-0.0609, -0.0384, -0.0701),
+                     "closed": (1.49, 1.281, 0.415, 0.778, 1.58, 1.192, 1.032, 1.215, 1.168, 1.566, 1.42)},
+    "watering_can": {"yaw_deg": -9.12, "roll_deg": 5.52, "offset_m": (-0.0122, -0.0219, -0.0116),
+                     "closed": (0.865, 0.137, 0.0, 1.58, 1.446, 1.58, 1.44, 1.461, 0.939, 1.58, 1.254)},
+}
+
+
+def palm_rotation(category: str, yaw_deg: float, roll_deg: float) -> np.ndarray:
+    """R_object_palm = Rz(yaw) R_BASE Rx(roll) (yaw about the object z, roll about the palm normal)."""
+    return (Rotation.from_euler("z", yaw_deg, degrees=True).as_matrix() @ R_BASE[category]
+            @ Rotation.from_euler("x", roll_deg, degrees=True).as_matrix())
+
+
+R_OBJECT_PALM = {c: palm_rotation(c, g["yaw_deg"], g["roll_deg"]) for c, g in GRASP.items()}
+PALM_FROM_POINT_M = {c: np.array(g["offset_m"]) for c, g in GRASP.items()}
+FINGERS_CLOSED = {c: list(g["closed"]) for c, g in GRASP.items()}
 PREGRASP_OFFSET_M = {"spray_bottle": [-0.06, 0.0, -0.03], "watering_can": [-0.06, 0.0, -0.04]}
 FINGERS_OPEN = {"spray_bottle": [0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 "watering_can": [0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]}
-FINGERS_CLOSED = {"spray_bottle": [1.204, 1.362, 0.665, 0.683, 1.493, 1.269, 1.205, 1.269, 1.205, 1.269, 1.205],
-                  "watering_can": [1.018, 0.005, 0.142, 1.58, 1.208, 1.58, 1.208, 1.58, 1.208, 1.58, 1.208]}
 EFFORT_NM = {"spray_bottle": [6.0, 6.0, 4.0, 3.0, 2.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0],
              "watering_can": [6.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]}
 GRIPPER_WIDTH_M = {"spray_bottle": (0.015, 0.10), "watering_can": (0.015, 0.14)}

@@ -105,6 +105,7 @@ class SupportiveGrasp(SkillBehaviour):
             if seen.gone:
                 return Failed("grasp_missed", f"the camera sees through where the object should hang "
                               f"({seen.describe()})", {"points": n_seen, "seen_through": seen.seen_through})
+        actions.record_estimate(ctx, "grasp", T_world_grasp=grasp.T_world_grasp, T_ee_object=T_ee_object)
         executed = {"T_ee_object": T_ee_object, "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
                     "points_seen": n_seen, "closure": hold.closure, "radius_m": actions.object_box(reg)[1]}
         return Done({keys.EXECUTED_GRASP: executed},

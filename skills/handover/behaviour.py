@@ -3,6 +3,7 @@ closes (index on the trigger, palm around the handle), the left hand opens and r
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 from typing import Any
 
@@ -13,9 +14,13 @@ from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.grasp.inhand import fingers_hold
 
 RETREAT_M = 0.15
-SEEN_TOL_M = 0.015  # after the in-hand correction the object's pose is known to about a centimetre
+SEEN_TOL_M = 0.025  # the object's pose in the right hand is known to a centimetre or two (it moves as the hand closes)
 PREGRASP_IK_TRIES = 4  # IK attempts (different random seeds) for a collision-free right pregrasp
 HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a little slip
+REMEASURE_MAX_DEG = 25.0  # the handover pose's in-hand fit may correct this much rotation [deg]
+REMEASURE_MAX_M = 0.04  # and this much translation [m]
+REMEASURE_MIN_M = 0.003  # smaller corrections of f* need no new pregrasp [m]
+CARRY_SPEED = 0.5  # share of the velocity limits while the left hand carries the object to the handover pose
 
 
 
@@ -26,6 +31,24 @@ class Handover(SkillBehaviour):
     READS = (keys.PLAN, keys.REGISTRATION, keys.EXECUTED_GRASP)
 
     def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
+        ctx = self.context
+        assert ctx is not None
+        reg = inputs[keys.REGISTRATION]
+        kin = actions.kinematics(ctx)
+        actions.set_obstacles(kin, None)
+        # the held object as a few spheres while the arms move to the handover pose (it must not drag over the
+        # table nor hit the right arm); the right hand may come close near f*
+        centres, radii = actions.object_spheres(reg)
+        T_ee_object = inputs[keys.EXECUTED_GRASP]["T_ee_object"]
+        self._T_ee_object = T_ee_object  # the object in the left gripper: refined, then re-measured at h*
+        self._held = (radii, centres @ T_ee_object[:3, :3].T + T_ee_object[:3, 3])
+        kin.collision.set_held_object(*self._held)
+        try:
+            return self._execute(inputs, cancel, kin)
+        finally:
+            kin.collision.set_held_object(None)
+
+    def _execute(self, inputs: dict[str, Any], cancel: threading.Event, kin: Any) -> Outcome:
         from skills.kinematics.collision import AllowedContact
 
         ctx = self.context
@@ -33,11 +56,6 @@ class Handover(SkillBehaviour):
         plan, reg = inputs[keys.PLAN], inputs[keys.REGISTRATION]
         grasp = ctx.category.grasp
         robot = ctx.robot
-        kin = actions.kinematics(ctx)
-        actions.set_obstacles(kin, None)
-        # no held-object sphere here: the right wrist ends inside the bounding sphere of the object its hand
-        # grasps (Algorithm 1 checked the object's points against the right arm at h*)
-        kin.collision.set_held_object(None)
         q_full = kin.model.full_q(actions.measured_q(ctx))
         # the right hand ends next to the held object: near f* it may enter the object's bounding sphere
         f = plan.f_star[:3, 3]
@@ -59,19 +77,32 @@ class Handover(SkillBehaviour):
         actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
         left_goal, right_goal = actions.arm_goal(ctx, "left", plan.q_left), actions.arm_goal(ctx, "right", pre.q)
         failure = actions.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
-                                      allowed=touch)
+                                      allowed=touch, speed=CARRY_SPEED)
         if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
             # the synchronised 14-DoF search can miss the narrow passage where the hands meet: one arm
             # after the other (the left brings the object, then the right comes to its pregrasp) is easier
-            failure = (actions.move_joints(ctx, left_goal, cancel, "left arm to the handover pose", allowed=touch)
+            failure = (actions.move_joints(ctx, left_goal, cancel, "left arm to the handover pose", allowed=touch,
+                                           speed=CARRY_SPEED)
                        or actions.move_joints(ctx, right_goal, cancel, "right arm to the functional pregrasp",
                                               allowed=touch))
         if failure:
             return failure
-        failure = self._still_held(inputs)
+        failure, frame = self._still_held(inputs)
         if failure:
             return failure
-        failure = actions.move_linear(ctx, "right", plan.f_star, cancel, "right hand approach", allowed=touch)
+        # the object moves in the left gripper on the way (it turns upright, gravity pulls along its axis):
+        # measure it again here, where the right hand will take it, and correct f* (the paper's f' step)
+        f_star, failure = self._remeasure(inputs, frame, plan.f_star, grasp, touch, cancel)
+        if failure:
+            return failure
+        actions.record_estimate(ctx, "handover", f_star=f_star, T_right_pregrasp=f_star @ actions.translation(
+                                    grasp.pregrasp_offset_m),
+                                T_world_ee_left=actions.kinematics(ctx).model.fk(actions.measured_q(ctx),
+                                                                                 robot.frames["left_ee"]))
+        # the right wrist ends inside the object's spheres when its hand wraps the handle: from here on the
+        # held object is checked against the world only (Algorithm 1 checked its points against the right arm)
+        kin.collision.set_held_object(*self._held, vs_robot=False)
+        failure = actions.move_linear(ctx, "right", f_star, cancel, "right hand approach", allowed=touch)
         if failure:
             return failure
         if ctx.recorder is not None:
@@ -85,7 +116,12 @@ class Handover(SkillBehaviour):
         if not hold.held:
             return Failed("functional_grasp_missed", f"right hand closed on nothing: {hold.reason}",
                           {"closure": hold.closure})
+        # where the object sits in the right hand: the left hand's last estimate, seen from the right palm
+        q_closed = actions.measured_q(ctx)
+        T_world_object = kin.model.fk(q_closed, robot.frames["left_ee"]) @ self._T_ee_object
+        T_palm_object = np.linalg.inv(kin.model.fk(q_closed, robot.frames["right_palm_center"])) @ T_world_object
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
+        kin.collision.set_held_object(None)  # the right hand holds it now
         # back the open gripper out along its approach axis; if it jams (a finger caught on the object or
         # the right hand), the right hand holds the object already: go home from wherever it stopped
         retreat = actions.move_linear(ctx, "left", plan.q_star @ actions.translation((0.0, 0.0, -RETREAT_M)), cancel,
@@ -100,20 +136,20 @@ class Handover(SkillBehaviour):
             return failure
         q_after = actions.measured_q(ctx)
         after = fingers_hold(q_after, grasp.open_map(), grasp.closed_map())
-        if not after.held:
-            return Failed("functional_grasp_missed", f"the right hand lost the object: {after.reason}")
-        # fingers hold their stall position even when the object slipped out: look for it in the hand
+        # fingers hold their stall position even when the object slipped out, and close fully around a thin
+        # handle: the camera decides where it can see the hand
         T_world_palm = kin.model.fk(q_after, robot.frames["right_palm_center"])
-        T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
             ctx.recorder.save_image("handover_done", frame.rgb, frame.depth)
-        seen = actions.object_evidence(ctx, q_after, "right", frame, reg, T_world_palm @ np.linalg.inv(T_object_palm),
+        seen = actions.object_evidence(ctx, q_after, "right", frame, reg, T_world_palm @ T_palm_object,
                                        SEEN_TOL_M, robot.table.top_z + 0.01)
         if seen.gone:
             return Failed("functional_grasp_missed", f"the camera sees through where the right hand should hold the "
                           f"object ({seen.describe()})", {"points": seen.seen, "seen_through": seen.seen_through})
         if not seen.present:
+            if not after.held:
+                return Failed("functional_grasp_missed", f"the right hand lost the object: {after.reason}")
             # the right arm may hide its hand from the head camera: then the object must at least not lie on
             # the table (the fingers keep their stall positions when it falls out, so they cannot tell)
             from skills.perceive.geometric import object_on_table
@@ -127,9 +163,9 @@ class Handover(SkillBehaviour):
         view = f"{seen.seen} points seen" if seen.present else "hidden from the camera, not on the table"
         return Done(feedback=f"functional grasp held (closure {after.closure:.2f}, {view})")
 
-    def _still_held(self, inputs: dict[str, Any]) -> Failed | None:
+    def _still_held(self, inputs: dict[str, Any]) -> tuple[Failed | None, Any]:
         """``object_dropped`` unless the camera sees the object in the left hand at the handover pose
-        (the fingers keep their stall positions when it slips out, so they cannot tell)."""
+        (the fingers keep their stall positions when it slips out, so they cannot tell); and the frame."""
         ctx = self.context
         assert ctx is not None
         q = actions.measured_q(ctx)
@@ -144,5 +180,45 @@ class Handover(SkillBehaviour):
         if seen.gone:
             return Failed("object_dropped", f"the camera sees through where the object should be in the left hand "
                           f"at the handover pose ({seen.describe()})",
-                          {"points": seen.seen, "seen_through": seen.seen_through})
-        return None
+                          {"points": seen.seen, "seen_through": seen.seen_through}), frame
+        return None, frame
+
+    def _remeasure(self, inputs: dict[str, Any], frame: Any, f_star: np.ndarray, grasp: Any, touch: Any,
+                   cancel: threading.Event) -> tuple[np.ndarray, Failed | None]:
+        """In-hand ICP on the handover pose's frame (the right hand's pixels removed): f* follows the object
+        when the fit is good and the right pregrasp of the corrected f* is reachable; else f* stays."""
+        from skills.refine.in_hand import refine_in_hand
+        from skills.refine.params import InHandParams
+
+        ctx = self.context
+        assert ctx is not None
+        reg, executed = inputs[keys.REGISTRATION], inputs[keys.EXECUTED_GRASP]
+        kin = actions.kinematics(ctx)
+        q = actions.measured_q(ctx)
+        T_world_ee = kin.model.fk(q, ctx.robot.frames["left_ee"])
+        expected = T_world_ee @ executed["T_ee_object"]
+        params = ctx.tree.skill_params("refine", InHandParams, seed=int(ctx.rng.integers(1 << 30)))
+        params = dataclasses.replace(params, max_rotation_deg=min(params.max_rotation_deg, REMEASURE_MAX_DEG),
+                                     max_translation_m=min(params.max_translation_m, REMEASURE_MAX_M))
+        depth = actions.depth_without_hand(ctx, q, frame, "right")
+        result = refine_in_hand(depth, frame.K, frame.T_world_camera, T_world_ee, expected,
+                                reg.mesh_in_object_frame(), params)
+        if not result.found:
+            self.feedback_message = f"handover pose: object not re-measured ({result.reason})"
+            return f_star, None
+        T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
+        f_new = result.T_world_object @ T_object_palm
+        actions.record_estimate(ctx, "handover_remeasure", f_prime=f_new,
+                                T_ee_object=np.linalg.inv(T_world_ee) @ result.T_world_object)
+        self._T_ee_object = np.linalg.inv(T_world_ee) @ result.T_world_object
+        if np.linalg.norm(f_new[:3, 3] - f_star[:3, 3]) < REMEASURE_MIN_M:
+            return f_new, None
+        q_full = kin.model.full_q(q)
+        T_pre = f_new @ actions.translation(grasp.pregrasp_offset_m)
+        pre = kin.model.ik("right", T_pre, q_ref=np.array([q[j] for j in ctx.robot.groups["right_arm"]]),
+                           q_full=q_full)
+        if not (pre.found and kin.collision.is_free(kin.model.with_arm(q_full, "right", pre.q), touch)):
+            return f_star, None  # the corrected pregrasp is out of reach: keep the plan's
+        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "right", pre.q), cancel,
+                                      "right arm to the corrected pregrasp", allowed=touch)
+        return f_new, failure

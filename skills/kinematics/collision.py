@@ -124,7 +124,9 @@ class CollisionModel:
         self._table_c = np.array(self.cfg.table.center_xyz)
         self._table_h = np.array(self.cfg.table.size_xyz) / 2.0
         self._ee_fid = model.frame_id(self.cfg.frames["left_ee"])
-        self._held: tuple[float, np.ndarray] | None = None
+        self._held: tuple[float, np.ndarray] | None = None  # one sphere enclosing the held object
+        self._held_spheres: tuple[np.ndarray, np.ndarray] | None = None  # (K,) radii, (K, 3) centres in left_ee
+        self._held_vs_robot = True
         self._points: np.ndarray | None = None
         self.field: DistanceField | None = None
         self._table_field: DistanceField | None = None
@@ -146,21 +148,33 @@ class CollisionModel:
         self._points = points_world
         self._rebuild_field()
 
-    def set_held_object(self, radius_m: float | None, T_ee_center: np.ndarray | None = None) -> None:
-        """Attach a bounding sphere to the left gripper tool frame, or detach (None).
+    def set_held_object(self, radius_m: float | np.ndarray | None, T_ee_center: np.ndarray | None = None,
+                        vs_robot: bool = True) -> None:
+        """Attach spheres bounding a held object to the left gripper tool frame, or detach (None).
 
         Args:
-            radius_m: sphere radius [m]; None detaches.
-            T_ee_center: (4, 4) (or (3,) position) of the sphere centre in ``left_ee``.
+            radius_m: sphere radius [m], or (K,) radii of K spheres that together cover the object;
+                None detaches.
+            T_ee_center: (4, 4) (or (3,) position) of the sphere centre in ``left_ee``, or (K, 3)
+                centres of the K spheres.
+            vs_robot: also check it against the right arm and the body; False checks it against the
+                static world only (the table, observed points): for motions that end with the right
+                hand on the object, whose wrist then lies inside the bounding sphere.
         """
+        self._held_vs_robot = bool(vs_robot)
         if radius_m is None or T_ee_center is None:
             self._held = None
+            self._held_spheres = None
             return
         c = np.asarray(T_ee_center, dtype=float)
-        c = c[:3, 3] if c.shape == (4, 4) else c.reshape(3)
-        if not radius_m > 0 or not np.all(np.isfinite(c)):
-            raise InvalidInput(f"held object: radius must be > 0 and the centre finite, got {radius_m}, {c}")
-        self._held = (float(radius_m), c)
+        c = c[:3, 3] if c.shape == (4, 4) else c
+        c = c.reshape(-1, 3)
+        r = np.broadcast_to(np.asarray(radius_m, dtype=float), (len(c),)).copy()
+        if not (np.all(r > 0) and np.all(np.isfinite(r)) and np.all(np.isfinite(c))):
+            raise InvalidInput(f"held object: radii must be > 0 and the centres finite, got {radius_m}, {c}")
+        self._held_spheres = (r, c)
+        centre = c.mean(axis=0)  # one sphere enclosing them all, for the callers that want a single one
+        self._held = (float(np.max(np.linalg.norm(c - centre, axis=1) + r)), centre)
 
     # ----------------------------------------------------------------- queries
     def sphere_centers(self, q: FullConfig | None) -> tuple[np.ndarray, np.ndarray]:
@@ -225,7 +239,7 @@ class CollisionModel:
 
     @property
     def held_object(self) -> tuple[float, np.ndarray] | None:
-        """(radius [m], centre (3,) in ``left_ee``) of the attached sphere, or None."""
+        """(radius [m], centre (3,) in ``left_ee``) of one sphere enclosing the held object's spheres, or None."""
         return self._held
 
     def is_free(self, q: FullConfig | None, allowed: Sequence[AllowedContact] = ()) -> bool:
@@ -243,23 +257,26 @@ class CollisionModel:
         return R, t
 
     def _check_held(self, c: np.ndarray, r: np.ndarray, ok_mask: np.ndarray) -> str:
-        assert self._held is not None
-        radius, c_ee = self._held
+        assert self._held_spheres is not None
+        radii, c_ee = self._held_spheres
         T_world_ee = pin.updateFramePlacement(self.robot.model, self._data, self._ee_fid)
-        p = np.array(T_world_ee.rotation) @ c_ee + np.array(T_world_ee.translation)
-        if self.params.held_vs_world and self.field is not None:
-            d = float(self.field.distance(p[None])[0]) - radius
-            if d < self.params.world_margin_m:
-                return f"held_object vs world (clearance {d:+.3f} m)"
+        p = c_ee @ np.array(T_world_ee.rotation).T + np.array(T_world_ee.translation)  # (K, 3)
+        if self.params.held_vs_world:
+            d = self.world_clearance(p, radii)
+            if float(d.min()) < self.params.world_margin_m:
+                return f"held_object vs world (clearance {float(d.min()):+.3f} m)"
+        if not self._held_vs_robot:
+            return ""
         others = self._right_mask & ~ok_mask
-        d = np.linalg.norm(c[others] - p, axis=1) - r[others] - radius
-        if len(d) and float(d.min()) < self.params.self_margin_m:
-            k = np.flatnonzero(others)[int(np.argmin(d))]
-            return f"held_object vs {self.geoms[self.spheres.geom[k]].link}"
+        if others.any():
+            d = np.linalg.norm(c[others][:, None, :] - p[None], axis=2) - r[others][:, None] - radii[None]
+            if float(d.min()) < self.params.self_margin_m:
+                k = np.flatnonzero(others)[int(np.argmin(d.min(axis=1)))]
+                return f"held_object vs {self.geoms[self.spheres.geom[k]].link}"
         sc = self.self_collision
         for b, kb in enumerate(sc.body_geom):
             local = (p - sc.body_t[b]) @ sc.body_R[b]
-            if float(box_distance(local[None], np.zeros(3), sc.body_h[b])[0]) < radius:
+            if np.any(box_distance(local, np.zeros(3), sc.body_h[b]) < radii):
                 return f"held_object vs {self.geoms[kb].link}"
         return ""
 

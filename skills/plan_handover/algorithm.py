@@ -24,6 +24,7 @@ sphere. The robot and collision models are not thread-safe: give each worker its
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -166,7 +167,7 @@ def _check_grasp(s: _Search, T_grasp: np.ndarray, T_pregrasp: np.ndarray) -> tup
 
 @dataclass
 class _Best:
-    cost: float = 1.0
+    cost: float = math.inf
     T_j: np.ndarray | None = None
     q_left: np.ndarray | None = None
     q_right: np.ndarray | None = None
@@ -194,8 +195,9 @@ def _arm_ik(s: _Search, arm: str, T_world_tool: np.ndarray, q_ref: np.ndarray, q
 
 
 def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray, transforms: np.ndarray,
-                       best: _Best, q_ref: tuple[np.ndarray, np.ndarray]) -> None:
-    """Inner loop of Algorithm 1 for one supportive grasp: evaluate every T_j, update ``best``."""
+                       best: _Best, q_ref: tuple[np.ndarray, np.ndarray], grasp_cost: float = 0.0) -> None:
+    """Inner loop of Algorithm 1 for one supportive grasp: evaluate every T_j, update ``best``
+    (``grasp_cost``: this grasp's share of the cost, added to Eq. 2)."""
     if s.points is not None:  # the held object, rigid with this grasp's left_ee
         T_ee_world = np.linalg.inv(T_q)
         s.points_ee = s.points @ T_ee_world[:3, :3].T + T_ee_world[:3, 3]
@@ -222,7 +224,7 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
             s.rejected["collision"] += 1
             continue
         s.n_evaluated += 1
-        c = joint_limit_proximity_cost(np.concatenate([ql, qr]), s.lower, s.upper, s.params.eps_rad)
+        c = grasp_cost + joint_limit_proximity_cost(np.concatenate([ql, qr]), s.lower, s.upper, s.params.eps_rad)
         if (c < best.cost or best.T_j is None) and s.T_palm_pregrasp is not None:
             # the right hand comes from its pregrasp: a new incumbent must reach that too
             q_pre = _arm_ik(s, "right", f_w @ s.T_palm_pregrasp, qr, q_full)
@@ -261,6 +263,14 @@ def _upright(rng: np.random.Generator, params: HandoverParams, T_world_object: n
         facing = (T_world_functional[:3, 0], np.asarray(params.palm_facing_world, float),
                   np.radians(params.palm_facing_spread_deg), params.palm_facing_fraction)
     return upright_rotations(rng, params.n_transforms, T_world_object[:3, 2], tolerance, facing)
+
+
+def _grasp_costs(grasps: Sequence[Any], weight: float) -> np.ndarray:
+    """Per grasp ``weight * (1 - quality / best quality)`` (0 for all when the qualities are unknown)."""
+    q = np.array([float(getattr(g, "quality", 0.0)) for g in grasps])
+    if weight == 0.0 or q.size == 0 or not np.all(np.isfinite(q)) or q.max() <= 0.0:
+        return np.zeros(len(grasps))
+    return weight * (1.0 - np.clip(q / q.max(), 0.0, 1.0))
 
 
 def _grasp_poses(grasps: Sequence[Any]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -316,6 +326,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     T_f = _pose(T_world_functional, "T_world_functional")
     T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
     poses = _grasp_poses(grasps)
+    grasp_costs = _grasp_costs(grasps, params.quality_weight)
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
                      object_points_world)
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
@@ -324,6 +335,9 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     box_lo, box_hi = np.asarray(params.box_min_world, float), np.asarray(params.box_max_world, float)
     q_right_ref = s.q_base[robot.group_indices("right")]
     for i, (T_q, T_pre) in enumerate(poses[: params.max_grasps]):
+        if grasp_costs[i] >= best.cost:
+            s.rejected["costlier_grasp"] += 1  # its quality term alone exceeds the incumbent's cost
+            continue
         if np.linalg.norm(T_q[:3, 3] - T_f[:3, 3]) < params.min_hand_distance_m:
             s.rejected["hands_too_close"] += 1
             continue
@@ -341,7 +355,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
                                        _upright(s.rng, params, T_obj, T_f))
         ref = (best.q_left, best.q_right) if best.q_left is not None and best.q_right is not None \
             else (joints[0], q_right_ref)
-        _search_transforms(s, i, T_q, T_f, transforms, best, ref)
+        _search_transforms(s, i, T_q, T_f, transforms, best, ref, float(grasp_costs[i]))
         if best.cost < params.c_stop and best.T_j is not None:
             break  # early stop (Algorithm 1, step 3)
     why = "no supportive grasp is feasible" if not grasp_joints else "no sampled handover is feasible"

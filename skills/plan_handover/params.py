@@ -16,7 +16,7 @@ HANDOVER_INFEASIBLE = "handover_infeasible"
 # why grasps (first four) and handover candidates (the rest) were rejected
 REJECT_KEYS = ("hands_too_close", "blocks_functional", "grasp_infeasible", "grasp_collision", "pregrasp_infeasible",
                "pregrasp_collision",
-               "reach_left", "reach_right", "ik_left", "ik_right", "collision", "pregrasp_right")
+               "reach_left", "reach_right", "ik_left", "ik_right", "collision", "pregrasp_right", "costlier_grasp")
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,10 @@ class HandoverParams:
         min_functional_distance_m: supportive grasps whose centre lies closer than this to the
             functional point (the trigger, the handle) are skipped: the right hand closes there, and a
             gripper next to it blocks the functional grasp or is pushed off by it [m].
+        quality_weight: weight of a second cost component added to Eq. 2 (the paper leaves room for
+            more): ``quality_weight * (1 - quality_i / max quality)`` of the supportive grasp q_i, so
+            h* prefers a firm supportive grasp to a weaker one with joints slightly farther from their
+            limits; 0 is the paper's cost alone. The total then lies in [0, 1 + quality_weight].
         seed: seed of the transform sampler and the IK seeds.
     """
 
@@ -81,10 +85,11 @@ class HandoverParams:
     palm_facing_world: tuple[float, float, float] | None = None
     palm_facing_fraction: float = 0.5
     palm_facing_spread_deg: float = 45.0
+    quality_weight: float = 0.0
     seed: int = 0
 
     def __post_init__(self) -> None:
-        for name in ("min_hand_distance_m", "min_functional_distance_m"):
+        for name in ("min_hand_distance_m", "min_functional_distance_m", "quality_weight"):
             if not getattr(self, name) >= 0.0:
                 raise InvalidInput(f"HandoverParams.{name} must be >= 0, got {getattr(self, name)}")
         if not 0.0 <= self.palm_facing_fraction <= 1.0 or not 0.0 <= self.palm_facing_spread_deg <= 180.0:
@@ -118,7 +123,7 @@ class HandoverPlan:
         q_star: (4, 4) ``left_ee`` pose at the handover, world (None when not found).
         f_star: (4, 4) ``right_palm_center`` pose at the handover, world.
         q_left: (7,) left arm joints at the handover [rad]. q_right: (7,) right arm joints.
-        cost: Eq. 2 cost of (q_left, q_right) (1.0 when not found).
+        cost: Eq. 2 cost of (q_left, q_right) plus the supportive grasp's quality term (1.0 when not found).
         grasp_index: index into the input grasps of the supportive grasp used (-1: none).
         T_j: (4, 4) the world-frame rigid transform applied to the grasp, the functional grasp
             and the object: ``q_star = T_j q``, ``f_star = T_j f``.

@@ -45,6 +45,8 @@ class Refine(SkillBehaviour):
         T_world_object_star = plan.q_star @ T_ee_object_actual
         f_prime = T_world_object_star @ T_object_palm
         executed = {**executed, "T_ee_object": T_ee_object_actual}
+        actions.record_estimate(ctx, "refine", T_ee_object=T_ee_object_actual,
+                                T_world_object_view=result.T_world_object, f_prime=f_prime)
         q_full = kin.model.full_q(actions.measured_q(ctx))
         ik = kin.model.ik("right", f_prime, q_ref=plan.q_right, q_full=q_full)
         pre = kin.model.ik("right", f_prime @ actions.translation(ctx.category.grasp.pregrasp_offset_m), q_ref=ik.q,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import threading
 from typing import Any
 
-from executive.blackboard import keys
+from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.register.params import ScaledRigidParams
 from skills.register.scaled_rigid import register_observation
@@ -42,5 +42,8 @@ class Register(SkillBehaviour):
         if not reg.found:
             return Failed(reg.cause or "registration_diverged", reg.reason,
                           {"score": reg.score, "residual_m": reg.residual_m, "scale": reg.scale}, components)
+        actions.record_estimate(self.context, "register", T_world_object=reg.T_world_object,
+                                T_world_palm_functional=reg.T_world_palm_functional,
+                                functional_point_world=reg.functional_point_world, scale=reg.scale)
         return Done({keys.REGISTRATION: reg}, components,
                     feedback=f"scale {reg.scale.round(2).tolist()}, residual {reg.residual_m * 1000:.1f} mm")

@@ -4,13 +4,13 @@ category: spray_bottle
 canonical: canonical
 functional_grasp:
   frame: right_palm_center
-  xyz: [-0.023352, -0.008129, 0.149452]
-  quat_xyzw: [0.570971, 0.417123, 0.417123, 0.570971]
+  xyz: [-0.024523, -0.055598, 0.13436]
+  quat_xyzw: [0.476564, 0.439453, 0.516172, 0.559763]
   pregrasp_offset_m: [-0.06, 0.0, -0.03]
   joints: [right_thumb_joint0, right_thumb_joint1, right_thumb_joint2, right_index_joint1, right_index_joint2, right_middle_joint1,
     right_middle_joint2, right_ring_joint1, right_ring_joint2, right_little_joint1, right_little_joint2]
   open: [0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-  closed: [1.204, 1.362, 0.665, 0.683, 1.493, 1.269, 1.205, 1.269, 1.205, 1.269, 1.205]
+  closed: [1.49, 1.281, 0.415, 0.778, 1.58, 1.192, 1.032, 1.215, 1.168, 1.566, 1.42]
   max_effort_nm: [6.0, 6.0, 4.0, 3.0, 2.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]
 supportive_gripper: {width_min_m: 0.015, width_max_m: 0.1}
 perception:

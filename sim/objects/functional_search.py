@@ -1,0 +1,258 @@
+"""Seeded search for a category's canonical functional grasp in the stand-in.
+
+``.venv/bin/python -m sim.objects.functional_search --category spray_bottle --trials 150 --seed 0``
+
+Prints the best candidates (palm yaw/roll, palm offset from the functional point, finger targets)
+as JSON lines; ``sim/objects/category_files.py`` holds the chosen one. A candidate is kept only if
+
+1. the open hand keeps ``--clearance-mm`` from the object at the grasp pose and along the straight
+   approach from the pregrasp (the left gripper that holds the object in a handover is compliant:
+   a hand that runs into the object pushes it out of the grip), checked with PyBullet's closest
+   points on the object's collision geometry, and
+2. the scripted grasp is functional (DESIGN.md §4, judged by ``SimBackend.evaluate``) with the object
+   held by a *soft* fixture (``--holder-force-n``, standing in for the supportive gripper) during the
+   approach and the closing, released before the lift: on the canonical model and on training
+   instances (the palm keeps its offset from each instance's functional point, as registration
+   transfers it). Held-out instances are never used.
+
+The best candidates are then re-run under palm-pose perturbations (+-4 mm, +-4 deg) on the canonical
+model and ranked by how many stay functional.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pybullet as pb
+from scipy.spatial.transform import Rotation
+
+from sim.backend import SimBackend
+from sim.objects.category_files import GRASP, palm_rotation
+from sim.scripted_ik import solve_arm_ik
+from skills.objects.category import CategoryConfig, load_category
+from skills.objects.instance import Instance, load_instance
+
+# object pose of the trials (upright, in mid-air in front of the right arm)
+OBJECT_XYZ = {"spray_bottle": (0.75, -0.1, 0.85), "watering_can": (0.60, -0.15, 0.80)}
+HAND_PREFIX = ("right_hand", "right_thumb", "right_index", "right_middle", "right_ring", "right_little",
+               "right_flange", "right_arm_link7")
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One functional grasp: palm rotation (yaw about object z, then roll about the palm normal),
+    palm centre offset from the functional point in the palm frame [m], finger targets [rad]."""
+
+    yaw_deg: float
+    roll_deg: float
+    offset_m: tuple[float, float, float]
+    closed: tuple[float, ...]
+
+    def R_object_palm(self, category: str) -> np.ndarray:
+        return palm_rotation(category, self.yaw_deg, self.roll_deg)
+
+    def T_object_palm(self, category: str, point: np.ndarray) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, :3] = self.R_object_palm(category)
+        T[:3, 3] = np.asarray(point) + T[:3, :3] @ np.asarray(self.offset_m)
+        return T
+
+
+def _T(xyz: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = xyz
+    return T
+
+
+def _quat(T: np.ndarray) -> list[float]:
+    return [float(v) for v in Rotation.from_matrix(T[:3, :3]).as_quat()]
+
+
+class Bench:
+    """One stand-in reused for every trial."""
+
+    def __init__(self, category: CategoryConfig, clearance_m: float, holder_force_n: float) -> None:
+        self.cat = category
+        self.backend = SimBackend()
+        self.robot, self.client = self.backend.robot, self.backend.world.client
+        self.clearance_m = clearance_m
+        self.holder_force_n = holder_force_n
+        self.hand_links = [i for n, i in self.robot.link_index.items() if n.startswith(HAND_PREFIX)]
+
+    def close(self) -> None:
+        self.backend.close()
+
+    def _place(self, inst: Instance) -> tuple[np.ndarray, int]:
+        T_wo = _T(np.asarray(OBJECT_XYZ[self.cat.name]))
+        obj = self.backend.place_object(inst, T_wo)
+        T_com = T_wo @ obj.T_object_com
+        fixture = pb.createConstraint(obj.body, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
+                                      T_com[:3, 3].tolist(), childFrameOrientation=_quat(T_com),
+                                      physicsClientId=self.client)
+        pb.changeConstraint(fixture, maxForce=self.holder_force_n, physicsClientId=self.client)
+        return T_wo, fixture
+
+    def _path(self, T_grasp: np.ndarray, n: int = 8) -> list[np.ndarray]:
+        off = np.asarray(self.cat.grasp.pregrasp_offset_m, dtype=float)
+        return [T_grasp @ _T((1.0 - a) * off) for a in np.linspace(0.0, 1.0, n)]
+
+    def _ik_path(self, path: list[np.ndarray]) -> list[dict[str, float]] | None:
+        out, seed = [], None
+        for T in path:
+            r = solve_arm_ik(self.robot, "right_arm", "right_palm_center", T, q_seed=seed)
+            if not r.found:
+                return None
+            out.append(r.q)
+            seed = r.q
+        return out
+
+    def clearance(self, inst: Instance, cand: Candidate) -> float:
+        """Smallest distance [m] of the open hand to the object along the approach (no physics)."""
+        self.robot.reset({**dict(self.robot.config.home), **self.cat.grasp.open_map()})
+        T_wo, fixture = self._place(inst)
+        pb.removeConstraint(fixture, physicsClientId=self.client)
+        T_grasp = T_wo @ cand.T_object_palm(self.cat.name, inst.functional_point)
+        qs = self._ik_path(self._path(T_grasp))
+        if qs is None:
+            return -np.inf
+        body = self.backend.object.body  # type: ignore[union-attr]
+        worst = np.inf
+        for q in qs:
+            self.robot.reset({**dict(self.robot.config.home), **self.cat.grasp.open_map(), **q})
+            for c in pb.getClosestPoints(self.robot.body, body, 0.05, physicsClientId=self.client):
+                if c[3] in self.hand_links:
+                    worst = min(worst, float(c[8]))
+        return worst
+
+    def _drive(self, q_from: dict[str, float], q_to: dict[str, float], duration_s: float) -> None:
+        h = self.backend.world.params.timestep_s
+        steps = max(1, int(duration_s / h))
+        for k in range(1, steps + 1):
+            a = 0.5 - 0.5 * np.cos(np.pi * k / steps)
+            self.robot.set_targets({n: q_from[n] + a * (q_to[n] - q_from[n]) for n in q_to})
+            self.backend.step(h)
+
+    def trial(self, inst: Instance, cand: Candidate, perturb: np.ndarray | None = None) -> dict[str, float | bool]:
+        """Approach (soft holder), close, release, lift 10 cm, hold 2 s: the stand-in's verdict."""
+        cat = self.cat
+        self.robot.reset({**dict(self.robot.config.home), **cat.grasp.open_map()})
+        T_wo, fixture = self._place(inst)
+        self.backend.step(0.2)
+        T_grasp = T_wo @ cand.T_object_palm(cat.name, inst.functional_point)
+        if perturb is not None:
+            T_grasp = T_grasp @ perturb
+        path = self._path(T_grasp)
+        T_lift = T_grasp.copy()
+        T_lift[2, 3] += 0.10
+        qs = self._ik_path([*path, T_lift])
+        if qs is None:
+            return {"ik": False, "functional": False, "held": False, "tip_mm": np.inf, "palm_mm": np.inf}
+        q_now = {n: float(self.robot.targets()[self.robot.index_of(n)]) for n in qs[0]}
+        self._drive(q_now, qs[0], 1.5)
+        for a, b in zip(qs[:-2], qs[1:-1], strict=True):
+            self._drive(a, b, 1.2 / (len(qs) - 2))
+        self.backend.step(0.2)
+        closed = dict(zip(cat.grasp.joints, cand.closed, strict=True))
+        self.backend.command_hand("right", closed, cat.grasp.effort_map())
+        self.backend.step(1.5)
+        pb.removeConstraint(fixture, physicsClientId=self.client)
+        self.backend.step(0.3)
+        self._drive(qs[-2], qs[-1], 1.5)
+        r = self.backend.evaluate(hold_s=2.0)
+        return {"ik": True, "functional": bool(r["functional_success"]), "held": bool(r["grasp_success"]),
+                "tip_mm": 1000 * r["index_tip_distance_m"], "palm_mm": 1000 * r["palm_distance_m"]}
+
+
+# the search box per category: palm yaw [deg], roll [deg], offset of the palm centre from the functional
+# point in the palm frame [m] (x: along the palm normal, z: along the fingers), finger targets [rad]
+SEARCH_BOX = {
+    "spray_bottle": {"yaw_deg": (-45.0, 20.0), "roll_deg": (-15.0, 15.0),
+                     "offset_m": ((-0.075, -0.035), (-0.06, -0.01), (-0.085, -0.035))},
+    "watering_can": {"yaw_deg": (-10.0, 10.0), "roll_deg": (-10.0, 10.0),
+                     "offset_m": ((-0.03, 0.0), (-0.03, 0.01), (-0.03, 0.01))},
+}
+
+
+def sample_candidate(category: str, base: Candidate, rng: np.random.Generator) -> Candidate:
+    """A random candidate: pose uniform in ``SEARCH_BOX``, finger targets ``base`` +-0.3 rad."""
+    box = SEARCH_BOX[category]
+    off = [rng.uniform(lo, hi) for lo, hi in box["offset_m"]]
+    closed = np.clip(np.asarray(base.closed) + rng.uniform(-0.3, 0.3, len(base.closed)), 0.0, 1.58)
+    return Candidate(round(float(rng.uniform(*box["yaw_deg"])), 2), round(float(rng.uniform(*box["roll_deg"])), 2),
+                     tuple(round(float(v), 4) for v in off), tuple(round(float(v), 3) for v in closed))
+
+
+def perturbations(rng: np.random.Generator, n: int) -> list[np.ndarray]:
+    """Palm-pose errors: +-4 mm along and +-4 deg about each axis (uniform)."""
+    out = []
+    for _ in range(n):
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_euler("xyz", rng.uniform(-4, 4, 3), degrees=True).as_matrix()
+        T[:3, 3] = rng.uniform(-0.004, 0.004, 3)
+        out.append(T)
+    return out
+
+
+def current(category: str) -> Candidate:
+    """The grasp ``sim/objects/category_files.py`` writes now (the search starts from its finger targets)."""
+    g = GRASP[category]
+    return Candidate(float(g["yaw_deg"]), float(g["roll_deg"]), tuple(g["offset_m"]), tuple(g["closed"]))
+
+
+def main(argv: list[str] | None = None) -> int:
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--category", default="spray_bottle", choices=sorted(OBJECT_XYZ))
+    ap.add_argument("--trials", type=int, default=150)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--train", type=int, default=3, help="training instances checked besides the canonical one")
+    ap.add_argument("--clearance-mm", type=float, default=3.0)
+    ap.add_argument("--holder-force-n", type=float, default=30.0)
+    ap.add_argument("--keep", type=int, default=5, help="candidates re-run under perturbations")
+    ap.add_argument("--perturbations", type=int, default=10)
+    args = ap.parse_args(argv)
+    cat = load_category(args.category)
+    rng = np.random.default_rng(args.seed)
+    canonical = cat.canonical()
+    train = [load_instance(f) for f in cat.instance_folders("train")]
+    picks = [train[int(i)] for i in rng.choice(len(train), size=min(args.train, len(train)), replace=False)]
+    base = current(args.category)
+    bench = Bench(cat, args.clearance_mm / 1000.0, args.holder_force_n)
+    found: list[tuple[int, float, Candidate]] = []
+    try:
+        for k in range(args.trials):
+            cand = base if k == 0 else sample_candidate(args.category, base, rng)
+            gap = min(bench.clearance(i, cand) for i in (canonical, *picks))
+            if gap < bench.clearance_m:
+                continue
+            outcomes = []
+            for inst in (canonical, *picks):
+                out = bench.trial(inst, cand)
+                outcomes.append(out)
+                if not out["functional"]:
+                    break
+            n_ok = sum(bool(o["functional"]) for o in outcomes)
+            line = {"trial": k, "clearance_mm": round(1000 * gap, 1), "functional": n_ok,
+                    "of": 1 + len(picks), "tip_mm": [round(float(o["tip_mm"]), 1) for o in outcomes],
+                    "palm_mm": [round(float(o["palm_mm"]), 1) for o in outcomes], **asdict(cand)}
+            print(json.dumps(line), flush=True)
+            if n_ok:
+                found.append((n_ok, -gap, cand))
+        found.sort(key=lambda t: (-t[0], t[1]))
+        for n_ok, neg_gap, cand in found[: args.keep]:
+            kept = sum(bool(bench.trial(canonical, cand, P)["functional"])
+                       for P in perturbations(np.random.default_rng(args.seed + 1), args.perturbations))
+            print(json.dumps({"candidate": asdict(cand), "instances_functional": n_ok,
+                              "clearance_mm": round(-1000 * neg_gap, 1),
+                              "perturbations_functional": kept, "of": args.perturbations}), flush=True)
+    finally:
+        bench.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
