@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import threading
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -14,14 +15,37 @@ from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.grasp.inhand import fingers_hold
 
 RETREAT_M = 0.15
-SEEN_TOL_M = 0.025  # the object's pose in the right hand is known to a centimetre or two (it moves as the hand closes)
 PREGRASP_IK_TRIES = 4  # IK attempts (different random seeds) for a collision-free right pregrasp
 HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a little slip
-REMEASURE_MAX_DEG = 25.0  # the handover pose's in-hand fit may correct this much rotation [deg]
-REMEASURE_MAX_M = 0.04  # and this much translation [m]
-REMEASURE_MIN_M = 0.003  # smaller corrections of f* need no new pregrasp [m]
-CARRY_SPEED = 0.5  # share of the velocity limits while the left hand carries the object to the handover pose
 
+
+@dataclass(frozen=True)
+class HandoverLeafParams:
+    """Settings of the ``Handover`` leaf (``skills.handover`` in the tree config).
+
+    Attributes:
+        carry_speed: share (0, 1] of the velocity limits while the left hand carries the object to the
+            handover pose (acceleration and jerk scale with its square and cube).
+        remeasure: measure the object in the left gripper again at the handover pose (in-hand ICP with the
+            right hand's pixels removed) and move f* with it: it turns upright on the way and slips.
+        remeasure_max_deg, remeasure_max_m: largest correction accepted there [deg], [m].
+        remeasure_min_m: smaller corrections of f* need no new right pregrasp [m].
+        seen_tol_m: the final check looks for the object within this of where the right hand should hold it [m].
+    """
+
+    carry_speed: float = 0.5
+    remeasure: bool = True
+    remeasure_max_deg: float = 25.0
+    remeasure_max_m: float = 0.04
+    remeasure_min_m: float = 0.003
+    seen_tol_m: float = 0.025
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.carry_speed <= 1.0:
+            raise ValueError(f"carry_speed must lie in (0, 1], got {self.carry_speed}")
+        for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "seen_tol_m"):
+            if not getattr(self, name) >= 0.0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
 
 
 class Handover(SkillBehaviour):
@@ -33,6 +57,7 @@ class Handover(SkillBehaviour):
     def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
         ctx = self.context
         assert ctx is not None
+        self._params = ctx.tree.skill_params("handover", HandoverLeafParams)
         reg = inputs[keys.REGISTRATION]
         kin = actions.kinematics(ctx)
         actions.set_obstacles(kin, None)
@@ -77,12 +102,12 @@ class Handover(SkillBehaviour):
         actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
         left_goal, right_goal = actions.arm_goal(ctx, "left", plan.q_left), actions.arm_goal(ctx, "right", pre.q)
         failure = actions.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
-                                      allowed=touch, speed=CARRY_SPEED)
+                                      allowed=touch, speed=self._params.carry_speed)
         if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
             # the synchronised 14-DoF search can miss the narrow passage where the hands meet: one arm
             # after the other (the left brings the object, then the right comes to its pregrasp) is easier
             failure = (actions.move_joints(ctx, left_goal, cancel, "left arm to the handover pose", allowed=touch,
-                                           speed=CARRY_SPEED)
+                                           speed=self._params.carry_speed)
                        or actions.move_joints(ctx, right_goal, cancel, "right arm to the functional pregrasp",
                                               allowed=touch))
         if failure:
@@ -143,7 +168,7 @@ class Handover(SkillBehaviour):
         if ctx.recorder is not None:
             ctx.recorder.save_image("handover_done", frame.rgb, frame.depth)
         seen = actions.object_evidence(ctx, q_after, "right", frame, reg, T_world_palm @ T_palm_object,
-                                       SEEN_TOL_M, robot.table.top_z + 0.01)
+                                       self._params.seen_tol_m, robot.table.top_z + 0.01)
         if seen.gone:
             return Failed("functional_grasp_missed", f"the camera sees through where the right hand should hold the "
                           f"object ({seen.describe()})", {"points": seen.seen, "seen_through": seen.seen_through})
@@ -192,14 +217,17 @@ class Handover(SkillBehaviour):
 
         ctx = self.context
         assert ctx is not None
+        p = self._params
+        if not p.remeasure:
+            return f_star, None
         reg, executed = inputs[keys.REGISTRATION], inputs[keys.EXECUTED_GRASP]
         kin = actions.kinematics(ctx)
         q = actions.measured_q(ctx)
         T_world_ee = kin.model.fk(q, ctx.robot.frames["left_ee"])
         expected = T_world_ee @ executed["T_ee_object"]
         params = ctx.tree.skill_params("refine", InHandParams, seed=int(ctx.rng.integers(1 << 30)))
-        params = dataclasses.replace(params, max_rotation_deg=min(params.max_rotation_deg, REMEASURE_MAX_DEG),
-                                     max_translation_m=min(params.max_translation_m, REMEASURE_MAX_M))
+        params = dataclasses.replace(params, max_rotation_deg=min(params.max_rotation_deg, p.remeasure_max_deg),
+                                     max_translation_m=min(params.max_translation_m, p.remeasure_max_m))
         depth = actions.depth_without_hand(ctx, q, frame, "right")
         result = refine_in_hand(depth, frame.K, frame.T_world_camera, T_world_ee, expected,
                                 reg.mesh_in_object_frame(), params)
@@ -211,7 +239,7 @@ class Handover(SkillBehaviour):
         actions.record_estimate(ctx, "handover_remeasure", f_prime=f_new,
                                 T_ee_object=np.linalg.inv(T_world_ee) @ result.T_world_object)
         self._T_ee_object = np.linalg.inv(T_world_ee) @ result.T_world_object
-        if np.linalg.norm(f_new[:3, 3] - f_star[:3, 3]) < REMEASURE_MIN_M:
+        if np.linalg.norm(f_new[:3, 3] - f_star[:3, 3]) < p.remeasure_min_m:
             return f_new, None
         q_full = kin.model.full_q(q)
         T_pre = f_new @ actions.translation(grasp.pregrasp_offset_m)

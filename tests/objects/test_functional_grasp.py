@@ -159,3 +159,18 @@ def test_spray_grasp_survives_a_few_millimetres_of_pose_error(offset_m: tuple[fl
     T_world[:3, 3] = POSES["spray_bottle"]
     out = run_scripted_grasp(cat, T_world)
     assert out.functional_success("spray_bottle"), out
+
+
+@pytest.mark.parametrize("category", ["spray_bottle", "watering_can"])
+def test_open_hand_stays_clear_of_the_object_along_the_approach(category: str) -> None:
+    """The right hand must not run into the object on its way to the functional grasp: in a handover the
+    compliant supportive gripper would let it push the object away (the old spray grasp sat 24 mm deep)."""
+    from sim.objects.functional_search import Bench, current
+
+    cat = load_category(category)
+    bench = Bench(cat, clearance_m=0.003, holder_force_n=30.0)
+    try:
+        gap = bench.clearance(cat.canonical(), current(category))
+    finally:
+        bench.close()
+    assert gap >= 0.003, f"open hand {1000 * gap:.1f} mm from the {category}"

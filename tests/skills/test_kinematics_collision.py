@@ -125,6 +125,32 @@ def test_held_object_sphere_collides_with_the_other_hand() -> None:
         cm.set_held_object(-1.0, np.zeros(3))
 
 
+def test_held_object_as_several_spheres_and_world_only() -> None:
+    cm = CollisionModel(MODEL, params=CollisionParams(table_in_field=False))
+    q_l = left_arm_at([0.45, 0.1, 1.0])
+    p_obj = MODEL.fk(q_l, "left_ee")[:3, 3]
+    T_r = np.eye(4)
+    T_r[:3, :3] = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    T_r[:3, 3] = p_obj + np.array([-0.04, -0.04, 0.0])
+    q = _free_ik(cm, "right", T_r, q_l)
+    # two small spheres along the gripper's approach axis, far from the right hand: free; one more at the
+    # tool point: it touches the right hand
+    far = np.array([[0.0, 0.0, -0.30], [0.0, 0.0, -0.36]])
+    cm.set_held_object(np.array([0.02, 0.02]), far)
+    assert cm.check(q).free
+    radius, centre = cm.held_object  # one sphere enclosing both, for single-sphere callers
+    assert radius == pytest.approx(0.05) and np.allclose(centre, [0.0, 0.0, -0.33])
+    cm.set_held_object(np.array([0.02, 0.02, 0.04]), np.vstack([far, np.zeros(3)]))
+    res = cm.check(q)
+    assert not res.free and res.reason.startswith("held_object vs right_")
+    cm.set_held_object(np.array([0.02, 0.02, 0.04]), np.vstack([far, np.zeros(3)]), vs_robot=False)
+    assert cm.check(q).free  # the right hand may wrap it; the world is still checked
+    low = np.array([[0.0, 0.0, MODEL.fk(q_l, "left_ee")[2, 3] - cm.cfg.table.top_z]])  # at the table top
+    cm.set_held_object(0.03, low, vs_robot=False)
+    assert not cm.check(q).free
+    cm.set_held_object(None)
+
+
 def test_thousands_of_checks_per_second(cm: CollisionModel) -> None:
     rng = np.random.default_rng(1)
     qs = [rng.uniform(MODEL.lower, MODEL.upper) for _ in range(600)]

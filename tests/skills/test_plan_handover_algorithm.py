@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -222,3 +223,25 @@ def test_facing_upright_rotations_turn_the_palm_toward_the_target() -> None:
     heading = np.degrees(np.arctan2(n[:, 1], n[:, 0]))
     assert np.all(np.abs(heading[:20] - 90.0) <= 20.0 + 10.0 + 1e-6)  # the facing half (+ the tilt's share)
     assert np.abs(heading[20:] - 90.0).max() > 40.0  # the rest keep a uniform yaw
+
+
+def test_quality_weight_prefers_the_firmer_supportive_grasp(scene, robot, collision):
+    mesh, grasps, T_obj, f = scene
+    base = HandoverParams(seed=0, c_stop=0.0, n_transforms=8, max_grasps=8)
+    plain = plan_handover(grasps, f, robot, collision, base, T_world_object=T_obj)
+    assert plain.found
+    q = np.array([g.quality for g in grasps[:8]])
+    weighted = plan_handover(grasps, f, robot, collision, dataclasses.replace(base, quality_weight=1.0),
+                             T_world_object=T_obj)
+    assert weighted.found
+    # the reported cost is Eq. 2 of the chosen joints plus the chosen grasp's quality term
+    from skills.plan_handover.cost import joint_limit_proximity_cost
+
+    idx = np.concatenate([robot.group_indices("left"), robot.group_indices("right")])
+    joints = joint_limit_proximity_cost(np.concatenate([weighted.q_left, weighted.q_right]), robot.lower[idx],
+                                        robot.upper[idx], base.eps_rad)
+    assert weighted.cost == pytest.approx(joints + (1.0 - q[weighted.grasp_index] / q.max()))
+    assert q[weighted.grasp_index] >= q[plain.grasp_index] - 1e-12 or weighted.cost <= plain.cost + (
+        1.0 - q[plain.grasp_index] / q.max())
+    with pytest.raises(InvalidInput):
+        HandoverParams(quality_weight=-0.1)

@@ -1,0 +1,33 @@
+"""The stand-in's ground-truth debug trace: pose lines while it steps, event lines for commands."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from drivers.types import TrajectoryData
+from sim.backend import SimBackend
+
+
+def test_debug_trace_writes_object_poses_and_command_events(tmp_path: Path) -> None:
+    path = tmp_path / "trace" / "gt.jsonl"
+    with SimBackend(seed=0, debug_trace=str(path)) as b:
+        b.reset_scene({"category": "spray_bottle", "instance": "white", "yaw_deg": 0.0, "seed": 0})
+        T_true = b.object.pose(b.world.client)  # type: ignore[union-attr]
+        names = tuple(b.config.groups["left_arm"])
+        q0 = b.robot.targets()[[b.robot.index_of(n) for n in names]]
+        b.start_trajectory(TrajectoryData(names, np.array([0.5]), q0[None, :] + 0.05))
+        b.command_hand("left", b.config.hand_preset("left", "closed"), b.config.hand_preset("left", "max_effort_nm"))
+        b.step(1.0)
+    lines = [json.loads(s) for s in path.read_text().splitlines()]
+    events = [d for d in lines if "event" in d]
+    poses = [d for d in lines if "event" not in d]
+    assert [e["event"] for e in events] == ["trajectory", "hand"]
+    assert events[1]["side"] == "left" and events[0]["groups"] == ["left"]
+    assert len(poses) >= 9  # every 0.1 s of simulated time
+    last = poses[-1]
+    assert np.allclose(last["object"]["p"], T_true[:3, 3], atol=0.01)  # the object still lies where it was
+    assert "table" in last["contacts"] and last["tip_mm"] > 100.0
+    assert set(last) >= {"t", "object", "in_left_ee", "in_right_palm", "contacts", "tip_mm", "palm_mm"}
