@@ -159,10 +159,15 @@ class Handover(SkillBehaviour):
             if retreat is not None:
                 return Failed(failure.cause, f"{retreat.message}; then {failure.message}", failure.evidence)
             return failure
+        # the fingers keep their stall positions when what stopped them goes (the object slipped out, or they
+        # had closed on the left gripper): squeeze again, an empty hand now closes fully
+        regrip = actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
+        after = fingers_hold(regrip.state.as_dict(), grasp.open_map(), grasp.closed_map(), regrip.stalled)
+        if not after.held:
+            return Failed("functional_grasp_missed", f"the right hand lost the object: {after.reason}",
+                          {"closure": after.closure})
         q_after = actions.measured_q(ctx)
-        after = fingers_hold(q_after, grasp.open_map(), grasp.closed_map())
-        # fingers hold their stall position even when the object slipped out, and close fully around a thin
-        # handle: the camera decides where it can see the hand
+        # the camera decides where it can see the hand
         T_world_palm = kin.model.fk(q_after, robot.frames["right_palm_center"])
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
@@ -173,8 +178,6 @@ class Handover(SkillBehaviour):
             return Failed("functional_grasp_missed", f"the camera sees through where the right hand should hold the "
                           f"object ({seen.describe()})", {"points": seen.seen, "seen_through": seen.seen_through})
         if not seen.present:
-            if not after.held:
-                return Failed("functional_grasp_missed", f"the right hand lost the object: {after.reason}")
             # the right arm may hide its hand from the head camera: then the object must at least not lie on
             # the table (the fingers keep their stall positions when it falls out, so they cannot tell)
             from skills.perceive.geometric import object_on_table
