@@ -19,6 +19,7 @@ from skills.grasp.inhand import MIN_SEEN, fingers_hold
 
 LIFT_M = 0.12
 LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
+DIRECT_SEEN_TOL_M = 0.03  # the object moves in the right hand as it closes on it on the table
 
 
 def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndarray:
@@ -139,4 +140,9 @@ class DirectExecute(SkillBehaviour):
             return Failed("functional_grasp_missed", f"direct functional grasp: {hold.reason}")
         failure = actions.move_linear(ctx, "right", translated(reg.T_world_palm_functional, (0.0, 0.0, LIFT_M)),
                                       cancel, "lift")
-        return failure or Done(feedback="functional grasp taken from the table")
+        if failure:
+            return failure
+        # the fingers alone cannot tell whether the object came along: squeeze again and look
+        T_palm_object = np.linalg.inv(reg.T_world_palm_functional) @ reg.T_world_object
+        failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, DIRECT_SEEN_TOL_M, "direct_lifted")
+        return failure or Done(feedback=f"{feedback}, taken straight from the table")

@@ -159,37 +159,8 @@ class Handover(SkillBehaviour):
             if retreat is not None:
                 return Failed(failure.cause, f"{retreat.message}; then {failure.message}", failure.evidence)
             return failure
-        # the fingers keep their stall positions when what stopped them goes (the object slipped out, or they
-        # had closed on the left gripper): squeeze again, an empty hand now closes fully
-        regrip = actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
-        after = fingers_hold(regrip.state.as_dict(), grasp.open_map(), grasp.closed_map(), regrip.stalled)
-        if not after.held:
-            return Failed("functional_grasp_missed", f"the right hand lost the object: {after.reason}",
-                          {"closure": after.closure})
-        q_after = actions.measured_q(ctx)
-        # the camera decides where it can see the hand
-        T_world_palm = kin.model.fk(q_after, robot.frames["right_palm_center"])
-        frame = ctx.client.capture(robot.camera.name)
-        if ctx.recorder is not None:
-            ctx.recorder.save_image("handover_done", frame.rgb, frame.depth)
-        seen = actions.object_evidence(ctx, q_after, "right", frame, reg, T_world_palm @ T_palm_object,
-                                       self._params.seen_tol_m, robot.table.top_z + 0.01)
-        if seen.gone:
-            return Failed("functional_grasp_missed", f"the camera sees through where the right hand should hold the "
-                          f"object ({seen.describe()})", {"points": seen.seen, "seen_through": seen.seen_through})
-        if not seen.present:
-            # the right arm may hide its hand from the head camera: then the object must at least not lie on
-            # the table (the fingers keep their stall positions when it falls out, so they cannot tell)
-            from skills.perceive.geometric import object_on_table
-            from skills.perceive.params import params_for_category
-
-            cat = ctx.category
-            if object_on_table(frame.depth, frame.K, frame.T_world_camera,
-                               params_for_category(cat.name, cat.extent_min_m, cat.extent_max_m)):
-                return Failed("functional_grasp_missed", "the right hand is hidden from the camera and the object "
-                              "lies on the table", {"points": seen.seen, "seen_through": seen.seen_through})
-        view = f"{seen.seen} points seen" if seen.present else "hidden from the camera, not on the table"
-        return Done(feedback=f"functional grasp held (closure {after.closure:.2f}, {view})")
+        failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, self._params.seen_tol_m)
+        return failure or Done(feedback=feedback)
 
     def _still_held(self, inputs: dict[str, Any]) -> tuple[Failed | None, Any]:
         """``object_dropped`` unless the camera sees the object in the left hand at the handover pose
