@@ -20,4 +20,5 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     quality_weight: 0.5              # prefer firm supportive grasps: + 0.5 (1 - quality / best) to Eq. 2
   handover:
     carry_speed: 0.5                 # share of the velocity limits while the left hand carries the object
-    remeasure: true                  # in-hand ICP again at the handover pose; f* follows the object
+    remeasure: true                  # in-hand ICP again at the handover pose: is the object still there?
+    follow_remeasure: false          # and move f* with it (noisier there than at the view pose)

@@ -29,7 +29,11 @@ def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndar
 
 
 class Prepare(SkillBehaviour):
-    """Open both hands and bring both arms home (the start of every attempt)."""
+    """Open the hands and bring both arms home (the start of every attempt).
+
+    A retry can start with the object still in the left gripper (a failed handover): the right hand
+    opens first, the arms go home, and only then the left hand opens, over the table's edge rather
+    than from the handover pose."""
 
     STAGE = "prepare"
 
@@ -37,13 +41,14 @@ class Prepare(SkillBehaviour):
         ctx = self.context
         assert ctx is not None
         robot = ctx.robot
-        for side in ("left", "right"):
-            actions.command_hand(ctx, side, robot.hand_preset(side, "open"), robot.hand_preset(side, "max_effort_nm"))
+        open_right = robot.hand_preset("right", "open")
+        actions.command_hand(ctx, "right", open_right, robot.hand_preset("right", "max_effort_nm"))
         kin = actions.kinematics(ctx)
         kin.collision.set_held_object(None)
         actions.set_obstacles(kin, None)
         home = {j: robot.home[j] for j in (*robot.groups["left_arm"], *robot.groups["right_arm"])}
         failure = actions.move_joints(ctx, home, cancel, "arms home")
+        actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         return failure or Done(feedback="arms home, hands open")
 
 

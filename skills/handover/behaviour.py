@@ -17,6 +17,7 @@ from skills.grasp.inhand import fingers_hold
 RETREAT_M = 0.15
 PREGRASP_IK_TRIES = 4  # IK attempts (different random seeds) for a collision-free right pregrasp
 HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a little slip
+TRANSIT_TOUCH_M = 0.06  # right-hand spheres this close to f* may touch the held object before the approach [m]
 
 
 @dataclass(frozen=True)
@@ -27,7 +28,9 @@ class HandoverLeafParams:
         carry_speed: share (0, 1] of the velocity limits while the left hand carries the object to the
             handover pose (acceleration and jerk scale with its square and cube).
         remeasure: measure the object in the left gripper again at the handover pose (in-hand ICP with the
-            right hand's pixels removed) and move f* with it: it turns upright on the way and slips.
+            right hand's pixels removed): a fit shows it is still there.
+        follow_remeasure: also move f* with that measurement (the object turns upright on the way and slips;
+            but the fit there is noisier than at the view pose: off by default).
         remeasure_max_deg, remeasure_max_m: largest correction accepted there [deg], [m].
         remeasure_min_m: smaller corrections of f* need no new right pregrasp [m].
         seen_tol_m: the final check looks for the object within this of where the right hand should hold it [m].
@@ -35,6 +38,7 @@ class HandoverLeafParams:
 
     carry_speed: float = 0.5
     remeasure: bool = True
+    follow_remeasure: bool = False
     remeasure_max_deg: float = 25.0
     remeasure_max_m: float = 0.04
     remeasure_min_m: float = 0.003
@@ -84,7 +88,11 @@ class Handover(SkillBehaviour):
         q_full = kin.model.full_q(actions.measured_q(ctx))
         # the right hand ends next to the held object: near f* it may enter the object's bounding sphere
         f = plan.f_star[:3, 3]
-        touch = (AllowedContact("right_hand", (float(f[0]), float(f[1]), float(f[2])), 0.15),)
+        f_xyz = (float(f[0]), float(f[1]), float(f[2]))
+        touch = (AllowedContact("right_hand", f_xyz, 0.15),)
+        # on the way to the pregrasp only the fingertips nearest the handle may come close to the object: a
+        # wider allowance let the right hand sweep through it and push it out of the left gripper
+        near = (AllowedContact("right_hand", f_xyz, TRANSIT_TOUCH_M),)
         T_pre = plan.f_star @ actions.translation(grasp.pregrasp_offset_m)
         q_at_handover = kin.model.with_arm(q_full, "left", plan.q_left)
         pre = None
@@ -93,7 +101,7 @@ class Handover(SkillBehaviour):
         for k in range(PREGRASP_IK_TRIES):  # the solution nearest q_right first, then from random references
             q_ref = plan.q_right if k == 0 else rng.uniform(kin.model.lower[idx], kin.model.upper[idx])
             r = kin.model.ik("right", T_pre, q_ref=q_ref, q_full=q_full)
-            if r.found and kin.collision.is_free(kin.model.with_arm(q_at_handover, "right", r.q), touch):
+            if r.found and kin.collision.is_free(kin.model.with_arm(q_at_handover, "right", r.q), near):
                 pre = r
                 break
         if pre is None:
@@ -102,24 +110,29 @@ class Handover(SkillBehaviour):
         actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
         left_goal, right_goal = actions.arm_goal(ctx, "left", plan.q_left), actions.arm_goal(ctx, "right", pre.q)
         failure = actions.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
-                                      allowed=touch, speed=self._params.carry_speed)
+                                      allowed=near, speed=self._params.carry_speed)
         if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
             # the synchronised 14-DoF search can miss the narrow passage where the hands meet: one arm
             # after the other (the left brings the object, then the right comes to its pregrasp) is easier
-            failure = (actions.move_joints(ctx, left_goal, cancel, "left arm to the handover pose", allowed=touch,
+            failure = (actions.move_joints(ctx, left_goal, cancel, "left arm to the handover pose", allowed=near,
                                            speed=self._params.carry_speed)
                        or actions.move_joints(ctx, right_goal, cancel, "right arm to the functional pregrasp",
-                                              allowed=touch))
+                                              allowed=near))
         if failure:
             return failure
-        failure, frame = self._still_held(inputs)
-        if failure:
-            return failure
+        frame = ctx.client.capture(robot.camera.name)
+        if ctx.recorder is not None:
+            ctx.recorder.save_image("handover_pose", frame.rgb, frame.depth)
         # the object moves in the left gripper on the way (it turns upright, gravity pulls along its axis):
-        # measure it again here, where the right hand will take it, and correct f* (the paper's f' step)
-        f_star, failure = self._remeasure(inputs, frame, plan.f_star, grasp, touch, cancel)
+        # measure it again here, where the right hand will take it, and correct f* (the paper's f' step);
+        # a fit is also the evidence that it is still there, else the camera must not see through it
+        f_star, found, failure = self._remeasure(inputs, frame, plan.f_star, grasp, near, cancel)
         if failure:
             return failure
+        if not found:
+            failure = self._still_held(inputs, frame)
+            if failure:
+                return failure
         actions.record_estimate(ctx, "handover", f_star=f_star, T_right_pregrasp=f_star @ actions.translation(
                                     grasp.pregrasp_offset_m),
                                 T_world_ee_left=actions.kinematics(ctx).model.fk(actions.measured_q(ctx),
@@ -162,16 +175,13 @@ class Handover(SkillBehaviour):
         failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, self._params.seen_tol_m)
         return failure or Done(feedback=feedback)
 
-    def _still_held(self, inputs: dict[str, Any]) -> tuple[Failed | None, Any]:
-        """``object_dropped`` unless the camera sees the object in the left hand at the handover pose
-        (the fingers keep their stall positions when it slips out, so they cannot tell); and the frame."""
+    def _still_held(self, inputs: dict[str, Any], frame: Any) -> Failed | None:
+        """``object_dropped`` when the camera sees through where the object should be in the left hand at the
+        handover pose (the fingers keep their stall positions when it slips out, so they cannot tell)."""
         ctx = self.context
         assert ctx is not None
         q = actions.measured_q(ctx)
         T_world_ee = actions.kinematics(ctx).model.fk(q, ctx.robot.frames["left_ee"])
-        frame = ctx.client.capture(ctx.robot.camera.name)
-        if ctx.recorder is not None:
-            ctx.recorder.save_image("handover_pose", frame.rgb, frame.depth)
         seen = actions.object_evidence(ctx, q, "left", frame, inputs[keys.REGISTRATION],
                                        T_world_ee @ inputs[keys.EXECUTED_GRASP]["T_ee_object"], HELD_TOL_M,
                                        ctx.robot.table.top_z + 0.01)
@@ -179,13 +189,14 @@ class Handover(SkillBehaviour):
         if seen.gone:
             return Failed("object_dropped", f"the camera sees through where the object should be in the left hand "
                           f"at the handover pose ({seen.describe()})",
-                          {"points": seen.seen, "seen_through": seen.seen_through}), frame
-        return None, frame
+                          {"points": seen.seen, "seen_through": seen.seen_through})
+        return None
 
     def _remeasure(self, inputs: dict[str, Any], frame: Any, f_star: np.ndarray, grasp: Any, touch: Any,
-                   cancel: threading.Event) -> tuple[np.ndarray, Failed | None]:
+                   cancel: threading.Event) -> tuple[np.ndarray, bool, Failed | None]:
         """In-hand ICP on the handover pose's frame (the right hand's pixels removed): f* follows the object
-        when the fit is good and the right pregrasp of the corrected f* is reachable; else f* stays."""
+        when the fit is good and the right pregrasp of the corrected f* is reachable; else f* stays.
+        Returns (f*, whether the fit found the object, failure of the move to a corrected pregrasp)."""
         from skills.refine.in_hand import refine_in_hand
         from skills.refine.params import InHandParams
 
@@ -193,7 +204,7 @@ class Handover(SkillBehaviour):
         assert ctx is not None
         p = self._params
         if not p.remeasure:
-            return f_star, None
+            return f_star, False, None
         reg, executed = inputs[keys.REGISTRATION], inputs[keys.EXECUTED_GRASP]
         kin = actions.kinematics(ctx)
         q = actions.measured_q(ctx)
@@ -207,20 +218,22 @@ class Handover(SkillBehaviour):
                                 reg.mesh_in_object_frame(), params)
         if not result.found:
             self.feedback_message = f"handover pose: object not re-measured ({result.reason})"
-            return f_star, None
+            return f_star, False, None
         T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
         f_new = result.T_world_object @ T_object_palm
         actions.record_estimate(ctx, "handover_remeasure", f_prime=f_new,
                                 T_ee_object=np.linalg.inv(T_world_ee) @ result.T_world_object)
+        if not p.follow_remeasure:
+            return f_star, True, None
         self._T_ee_object = np.linalg.inv(T_world_ee) @ result.T_world_object
         if np.linalg.norm(f_new[:3, 3] - f_star[:3, 3]) < p.remeasure_min_m:
-            return f_new, None
+            return f_new, True, None
         q_full = kin.model.full_q(q)
         T_pre = f_new @ actions.translation(grasp.pregrasp_offset_m)
         pre = kin.model.ik("right", T_pre, q_ref=np.array([q[j] for j in ctx.robot.groups["right_arm"]]),
                            q_full=q_full)
         if not (pre.found and kin.collision.is_free(kin.model.with_arm(q_full, "right", pre.q), touch)):
-            return f_star, None  # the corrected pregrasp is out of reach: keep the plan's
+            return f_star, True, None  # the corrected pregrasp is out of reach: keep the plan's
         failure = actions.move_joints(ctx, actions.arm_goal(ctx, "right", pre.q), cancel,
                                       "right arm to the corrected pregrasp", allowed=touch)
-        return f_new, failure
+        return f_new, True, failure

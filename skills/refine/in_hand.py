@@ -56,6 +56,12 @@ def _displacement(T_world_object_expected: np.ndarray, T_world_object: np.ndarra
     return T_view, rotation_deg, float(np.linalg.norm(T_view[:3, 3]))
 
 
+def _motion(T_world_object_expected: np.ndarray, T_world_object: np.ndarray) -> float:
+    """How far a solution moves the object: degrees / 10 plus centimetres (10 deg weigh like 1 cm)."""
+    _, rot, trans = _displacement(T_world_object_expected, T_world_object)
+    return rot / 10.0 + trans / 0.01
+
+
 def refine_in_hand(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, T_world_ee: np.ndarray,
                    T_world_object_expected: np.ndarray, mesh_object: Any, params: InHandParams) -> InHandResult:
     """Measure the held object's pose and its displacement T_view from the expected pose.
@@ -120,7 +126,9 @@ def refine_in_hand(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray,
     if not fits:
         return result(False, None, f"all {rejected} ICP solutions moved the object more than "
                                    f"{params.max_rotation_deg} deg / {params.max_translation_m} m")
-    best = max(fits, key=lambda f: f.score)
+    top = max(f.score for f in fits)
+    near = [f for f in fits if f.score >= top - params.score_margin]
+    best = min(near, key=lambda f: _motion(T_exp, f.T_world_object))  # the least motion among near-best fits
     if best.fitness < params.min_fitness or best.rmse_m > params.max_rmse_m:
         return result(False, best, f"poor ICP fit: fitness {best.fitness:.2f} (min {params.min_fitness}), rmse "
                                    f"{1000 * best.rmse_m:.1f} mm (max {1000 * params.max_rmse_m:.1f})")

@@ -33,6 +33,9 @@ class InHandParams:
         min_points: fewer observed object points than this is ``refinement_failed``.
         min_fitness: below this fitness the refinement is ``refinement_failed``.
         max_rmse_m: above this RMSE the refinement is ``refinement_failed``.
+        score_margin: among solutions scoring within this of the best, the one that moves the object least
+            is taken (an object rarely turns far in a closed gripper; near-equal fits of a symmetric or
+            partly seen object differ mostly in how far they turn it); 0 takes the best score.
         seed: seed of the model sampling.
     """
 
@@ -54,6 +57,7 @@ class InHandParams:
     min_points: int = 100
     min_fitness: float = 0.7
     max_rmse_m: float = 0.004
+    score_margin: float = 0.03
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -69,5 +73,7 @@ class InHandParams:
         bad += [k for k in ("start_rotation_deg", "start_translation_m") if getattr(self, k) < 0]
         if bad:
             raise InvalidInput(f"InHandParams: invalid {', '.join(bad)} (must be positive)")
+        if not 0.0 <= self.score_margin <= 1.0:
+            raise InvalidInput(f"InHandParams: score_margin must be in [0, 1], got {self.score_margin}")
         if not 0.0 <= self.min_fitness <= 1.0:
             raise InvalidInput(f"InHandParams: min_fitness must be in [0, 1], got {self.min_fitness}")
