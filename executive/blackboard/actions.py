@@ -332,26 +332,21 @@ def command_hand(ctx: SkillContext, side: str, positions: dict[str, float], effo
 
 def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.ndarray, tol_m: float,
                       image: str = "handover_done") -> tuple[Failed | None, str]:
-    """Is the object in the right hand? ``functional_grasp_missed`` unless it is.
+    """Is the object in the right hand (the other hand is away)? ``functional_grasp_missed`` unless it is.
 
     The fingers keep their stall positions when what stopped them goes (the object slipped out, or they
-    had closed on the other hand): the hand squeezes again, and an empty hand now closes fully. Then the
-    camera looks where ``T_palm_object`` (the object in the palm frame) puts it: seen through there is a
-    miss; hidden by the arm, the object must at least not lie on the table.
+    had closed on the other hand), so the hand squeezes again: fingers that stop short now hold the object,
+    the only thing left between them. Fingers that close fully may still wrap a thin handle: then the
+    camera must see the object where ``T_palm_object`` (the object in the palm frame) puts it.
 
     Returns:
         (failure or None, feedback for a hold).
     """
     from skills.grasp.inhand import fingers_hold
-    from skills.perceive.geometric import object_on_table
-    from skills.perceive.params import params_for_category
 
-    grasp, robot, cat = ctx.category.grasp, ctx.robot, ctx.category
+    grasp, robot = ctx.category.grasp, ctx.robot
     regrip = command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
     after = fingers_hold(regrip.state.as_dict(), grasp.open_map(), grasp.closed_map(), regrip.stalled)
-    if not after.held:
-        return Failed("functional_grasp_missed", f"the right hand lost the object: {after.reason}",
-                      {"closure": after.closure}), ""
     q = measured_q(ctx)
     T_world_palm = kinematics(ctx).model.fk(q, robot.frames["right_palm_center"])
     frame = ctx.client.capture(robot.camera.name)
@@ -359,13 +354,11 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
         ctx.recorder.save_image(image, frame.rgb, frame.depth)
     seen = object_evidence(ctx, q, "right", frame, registration, T_world_palm @ T_palm_object, tol_m,
                            robot.table.top_z + 0.01)
-    if seen.gone:
-        return Failed("functional_grasp_missed", f"the camera sees through where the right hand should hold the "
-                      f"object ({seen.describe()})", {"points": seen.seen, "seen_through": seen.seen_through}), ""
-    if not seen.present and object_on_table(frame.depth, frame.K, frame.T_world_camera,
-                                            params_for_category(cat.name, cat.extent_min_m, cat.extent_max_m)):
-        return Failed("functional_grasp_missed", "the right hand is hidden from the camera and the object lies on "
-                      "the table", {"points": seen.seen, "seen_through": seen.seen_through}), ""
-    view = f"{seen.seen} points seen" if seen.present else "hidden from the camera, not on the table"
-    return None, f"functional grasp held (closure {after.closure:.2f}, {view})"
-
+    view = f"{seen.seen} points seen" if seen.present else "not seen where expected"
+    if after.held:
+        return None, f"functional grasp held ({after.reason}; {view})"
+    if seen.present:
+        return None, f"functional grasp held (the fingers wrap it fully; {view})"
+    return Failed("functional_grasp_missed", f"the right hand lost the object: {after.reason}, and the camera does "
+                  f"not see it in the hand ({seen.describe()})",
+                  {"closure": after.closure, "points": seen.seen, "seen_through": seen.seen_through}), ""
