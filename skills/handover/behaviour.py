@@ -124,8 +124,8 @@ class Handover(SkillBehaviour):
         if ctx.recorder is not None:
             ctx.recorder.save_image("handover_pose", frame.rgb, frame.depth)
         # the object moves in the left gripper on the way (it turns upright, gravity pulls along its axis):
-        # measure it again here, where the right hand will take it, and correct f* (the paper's f' step);
-        # a fit is also the evidence that it is still there, else the camera must not see through it
+        # measure it again here, where the right hand will take it; a fit is the evidence that it is still
+        # there (else the camera must not see through it), and with follow_remeasure f* follows it
         f_star, found, failure = self._remeasure(inputs, frame, plan.f_star, grasp, near, cancel)
         if failure:
             return failure
@@ -194,8 +194,8 @@ class Handover(SkillBehaviour):
 
     def _remeasure(self, inputs: dict[str, Any], frame: Any, f_star: np.ndarray, grasp: Any, touch: Any,
                    cancel: threading.Event) -> tuple[np.ndarray, bool, Failed | None]:
-        """In-hand ICP on the handover pose's frame (the right hand's pixels removed): f* follows the object
-        when the fit is good and the right pregrasp of the corrected f* is reachable; else f* stays.
+        """In-hand ICP on the handover pose's frame (the right hand's pixels removed). With ``follow_remeasure``
+        f* follows the object when the fit is good and the corrected right pregrasp is reachable; else f* stays.
         Returns (f*, whether the fit found the object, failure of the move to a corrected pregrasp)."""
         from skills.refine.in_hand import refine_in_hand
         from skills.refine.params import InHandParams
