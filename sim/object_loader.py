@@ -43,12 +43,12 @@ class SimObject:
     def set_pose(self, client: int, T_world_object: np.ndarray) -> None:
         """Place the object (scene setup only: never used on a held object)."""
         T_world_com = T_world_object @ self.T_object_com
-        quat = _quat_from_matrix(T_world_com[:3, :3])
+        quat = quat_from_matrix(T_world_com[:3, :3])
         pb.resetBasePositionAndOrientation(self.body, T_world_com[:3, 3].tolist(), quat, physicsClientId=client)
         pb.resetBaseVelocity(self.body, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=client)
 
 
-def _quat_from_matrix(R: np.ndarray) -> list[float]:
+def quat_from_matrix(R: np.ndarray) -> list[float]:
     """Quaternion [x, y, z, w] of a rotation matrix."""
     from scipy.spatial.transform import Rotation
 

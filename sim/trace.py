@@ -15,16 +15,11 @@ from typing import Any, TextIO
 import numpy as np
 import pybullet as pb
 
+from sim.object_loader import quat_from_matrix
+
 
 def _pose_json(T: np.ndarray) -> dict[str, Any]:
-    x, y, z, w = _quat(T[:3, :3])
-    return {"p": [round(float(v), 4) for v in T[:3, 3]], "q": [round(float(v), 4) for v in (x, y, z, w)]}
-
-
-def _quat(R: np.ndarray) -> tuple[float, float, float, float]:
-    """xyzw quaternion of a rotation matrix."""
-    w = 0.5 * np.sqrt(max(1e-12, 1.0 + R[0, 0] + R[1, 1] + R[2, 2]))
-    return ((R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w), w)
+    return {"p": [round(float(v), 4) for v in T[:3, 3]], "q": [round(v, 4) for v in quat_from_matrix(T[:3, :3])]}
 
 
 class GroundTruthTrace:

@@ -85,6 +85,7 @@ def _hand_regions(ctx: SkillContext, q: dict[str, float], side: str) -> tuple[np
 def depth_without_hand(ctx: SkillContext, q: dict[str, float], frame: Any, side: str) -> np.ndarray:
     """A copy of ``frame.depth`` with the pixels of ``side``'s hand (inside its collision spheres, padded)
     set missing: the in-hand measurement at the handover pose must not fit the other hand."""
+    from skills.grasp.inhand import outside_regions
     from skills.perceive.cloud import depth_to_world
 
     kin = kinematics(ctx)
@@ -92,9 +93,8 @@ def depth_without_hand(ctx: SkillContext, q: dict[str, float], frame: Any, side:
     mine = np.asarray(kin.collision.spheres.group) == f"{side}_hand"
     depth = np.array(frame.depth, dtype=np.float32, copy=True)
     points, pixels = depth_to_world(depth, frame.K, frame.T_world_camera)
-    if len(points) and mine.any():
-        d = np.linalg.norm(points[:, None, :] - centres[mine][None], axis=2) - radii[mine][None] - SELF_FILTER_PAD_M
-        depth.reshape(-1)[pixels[(d <= 0.0).any(axis=1)]] = 0.0
+    hand = ~outside_regions(points, centres[mine], radii[mine] + SELF_FILTER_PAD_M)
+    depth.reshape(-1)[pixels[hand]] = 0.0
     return depth
 
 

@@ -25,12 +25,14 @@ import argparse
 import json
 import sys
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 import pybullet as pb
 from scipy.spatial.transform import Rotation
 
 from sim.backend import SimBackend
+from sim.object_loader import quat_from_matrix
 from sim.objects.category_files import GRASP, palm_rotation
 from sim.scripted_ik import solve_arm_ik
 from skills.objects.category import CategoryConfig, load_category
@@ -68,10 +70,6 @@ def _T(xyz: np.ndarray) -> np.ndarray:
     return T
 
 
-def _quat(T: np.ndarray) -> list[float]:
-    return [float(v) for v in Rotation.from_matrix(T[:3, :3]).as_quat()]
-
-
 class Bench:
     """One stand-in reused for every trial."""
 
@@ -91,7 +89,7 @@ class Bench:
         obj = self.backend.place_object(inst, T_wo)
         T_com = T_wo @ obj.T_object_com
         fixture = pb.createConstraint(obj.body, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
-                                      T_com[:3, 3].tolist(), childFrameOrientation=_quat(T_com),
+                                      T_com[:3, 3].tolist(), childFrameOrientation=quat_from_matrix(T_com[:3, :3]),
                                       physicsClientId=self.client)
         pb.changeConstraint(fixture, maxForce=self.holder_force_n, physicsClientId=self.client)
         return T_wo, fixture
@@ -169,7 +167,7 @@ class Bench:
 
 # the search box per category: palm yaw [deg], roll [deg], offset of the palm centre from the functional
 # point in the palm frame [m] (x: along the palm normal, z: along the fingers), finger targets [rad]
-SEARCH_BOX = {
+SEARCH_BOX: dict[str, dict[str, Any]] = {
     "spray_bottle": {"yaw_deg": (-45.0, 20.0), "roll_deg": (-15.0, 15.0),
                      "offset_m": ((-0.075, -0.035), (-0.06, -0.01), (-0.085, -0.035))},
     "watering_can": {"yaw_deg": (-10.0, 10.0), "roll_deg": (-10.0, 10.0),
@@ -183,7 +181,8 @@ def sample_candidate(category: str, base: Candidate, rng: np.random.Generator) -
     off = [rng.uniform(lo, hi) for lo, hi in box["offset_m"]]
     closed = np.clip(np.asarray(base.closed) + rng.uniform(-0.3, 0.3, len(base.closed)), 0.0, 1.58)
     return Candidate(round(float(rng.uniform(*box["yaw_deg"])), 2), round(float(rng.uniform(*box["roll_deg"])), 2),
-                     tuple(round(float(v), 4) for v in off), tuple(round(float(v), 3) for v in closed))
+                     (round(float(off[0]), 4), round(float(off[1]), 4), round(float(off[2]), 4)),
+                     tuple(round(float(v), 3) for v in closed))
 
 
 def perturbations(rng: np.random.Generator, n: int) -> list[np.ndarray]:

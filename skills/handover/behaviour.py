@@ -135,8 +135,7 @@ class Handover(SkillBehaviour):
                 return failure
         actions.record_estimate(ctx, "handover", f_star=f_star, T_right_pregrasp=f_star @ actions.translation(
                                     grasp.pregrasp_offset_m),
-                                T_world_ee_left=actions.kinematics(ctx).model.fk(actions.measured_q(ctx),
-                                                                                 robot.frames["left_ee"]))
+                                T_world_ee_left=kin.model.fk(actions.measured_q(ctx), robot.frames["left_ee"]))
         # the right wrist ends inside the object's spheres when its hand wraps the handle: from here on the
         # held object is checked against the world only (Algorithm 1 checked its points against the right arm)
         kin.collision.set_held_object(*self._held, vs_robot=False)

@@ -18,18 +18,12 @@ import pybullet as pb
 import pytest
 
 from sim.backend import SimBackend
-from sim.object_loader import SimObject
+from sim.object_loader import SimObject, quat_from_matrix
 from sim.robot import SimRobot
 from sim.scripted_ik import solve_arm_ik
 from skills.objects.category import CategoryConfig, load_category
 
 LIFT_M = 0.10
-
-
-def _quat(T: np.ndarray) -> list[float]:
-    from scipy.spatial.transform import Rotation
-
-    return [float(v) for v in Rotation.from_matrix(T[:3, :3]).as_quat()]
 
 
 @dataclass(frozen=True)
@@ -79,7 +73,8 @@ def run_scripted_grasp(cat: CategoryConfig, T_world_object: np.ndarray, hold_s: 
         obj = backend.place_object(cat.canonical(), T_world_object)
         T_world_com = T_world_object @ obj.T_object_com
         fixture = pb.createConstraint(obj.body, -1, -1, -1, pb.JOINT_FIXED, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0],
-                                      T_world_com[:3, 3].tolist(), childFrameOrientation=_quat(T_world_com),
+                                      T_world_com[:3, 3].tolist(),
+                                      childFrameOrientation=quat_from_matrix(T_world_com[:3, :3]),
                                       physicsClientId=client)
         pb.changeConstraint(fixture, maxForce=200.0, physicsClientId=client)
         robot.reset({**dict(robot.config.home), **cat.grasp.open_map()})
