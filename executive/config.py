@@ -23,6 +23,7 @@ class Attempts:
     perceive: int = 3
     planning: int = 2
     view: int = 3
+    handover: int = 3
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -15,6 +15,12 @@ from skills.kinematics.robot_config import RobotConfig
 ARM_POSITION_GAIN = 0.3
 ARM_VELOCITY_GAIN = 1.0
 FINGER_FRICTION = 1.5
+FINGER_SPINNING_FRICTION = 0.01
+# The supportive gripper's flat pads resist turning about the line through the contacts; Bullet's point
+# contacts have no such torsional friction of their own (an object held by its sides crept 8 deg in 4 s
+# in the still gripper). With the object's 0.003 this stands for pads a few millimetres wide; the right
+# hand's thin fingers keep point-like contacts (its functional grasps were found and tested with them).
+SUPPORT_PAD_SPINNING_FRICTION = 1.5
 
 
 def pose_matrix(position: tuple[float, ...] | np.ndarray, quat_xyzw: tuple[float, ...] | np.ndarray) -> np.ndarray:
@@ -62,7 +68,8 @@ class SimRobot:
                 continue
             if "finger" in name or "thumb" in name or "index" in name or "middle" in name \
                     or "ring" in name or "little" in name or "palm" in name:
-                pb.changeDynamics(self.body, idx, lateralFriction=FINGER_FRICTION, spinningFriction=0.01,
+                spin = SUPPORT_PAD_SPINNING_FRICTION if name.startswith("left_") else FINGER_SPINNING_FRICTION
+                pb.changeDynamics(self.body, idx, lateralFriction=FINGER_FRICTION, spinningFriction=spin,
                                   rollingFriction=0.0001, frictionAnchor=True, physicsClientId=self.client)
 
     def _disable_default_motors(self) -> None:

@@ -15,9 +15,12 @@ Retry and fallback branches are chosen by failure cause (DESIGN.md §6)::
                 ├─ RetryOnCause "MoreCameras"     no_supportive_grasp, handover_infeasible
                 │  └─ Sequence: sample, plan_handover
                 ├─ grasp
-                ├─ RetryOnCause "OtherViewPose"   refinement_failed
-                │  └─ Sequence: observe, refine
-                └─ handover
+                └─ RetryOnCause "RetryHandover"   functional_grasp_missed (the left hand still holds it),
+                   │                              motion_plan_failed (a carry the sampling planner missed)
+                   └─ Sequence "MeasureHandOver"
+                      ├─ RetryOnCause "OtherViewPose"   refinement_failed
+                      │  └─ Sequence: observe, refine
+                      └─ handover
 
 Every retry is bounded (``config/trees/regrasp.yaml`` ``attempts``), so the tree always ends.
 The leaves are built by factories so that tests can put stubs in their place.
@@ -42,6 +45,7 @@ PERCEPTION_CAUSES = ("perception_no_object", "perception_low_confidence", "regis
 PLANNING_CAUSES = ("no_supportive_grasp", "handover_infeasible")
 REPLAN_CAUSES = ("grasp_missed", "object_dropped")
 VIEW_CAUSES = ("refinement_failed",)
+HANDOVER_CAUSES = ("functional_grasp_missed", "motion_plan_failed")
 
 
 def default_leaves() -> dict[str, LeafFactory]:
@@ -113,7 +117,12 @@ def create_regrasp_tree(cfg: TreeConfig, leaves: Mapping[str, LeafFactory] | Non
                             PLANNING_CAUSES, a.planning, on_retry=_more_cameras(cfg.n_cameras_step))
     view = RetryOnCause("OtherViewPose", _seq("ObserveRefine", leaf("observe"), leaf("refine")),
                         VIEW_CAUSES, a.view, on_retry=_next_view)
-    handover = _seq("ViaHandover", planning, leaf("grasp"), view, leaf("handover"))
+    # the handover leaf reports functional_grasp_missed only with the right hand backed off and the object still
+    # in the left hand (it turned there, or the right hand closed beside the handle): measure it again, try
+    # again; a motion the sampling planner did not find (the carry with the object) is tried again the same way
+    again = RetryOnCause("RetryHandover", _seq("MeasureHandOver", view, leaf("handover")), HANDOVER_CAUSES,
+                         a.handover)
+    handover = _seq("ViaHandover", planning, leaf("grasp"), again)
     strategies: list[py_trees.behaviour.Behaviour] = []
     if cfg.direct:
         strategies.append(_seq("Direct", leaf("direct_plan"), leaf("direct_execute")))

@@ -7,6 +7,7 @@ attempts:                     # bounded retries: the tree always ends
   perceive: 3                 # re-capture after perception failures / registration_diverged
   planning: 2                 # re-sample with more virtual cameras after no_supportive_grasp / handover_infeasible
   view: 3                     # other view poses after refinement_failed
+  handover: 3                 # measure the held object again and hand it over again after functional_grasp_missed
 n_cameras: 1                  # virtual top cameras of the first grasp sampling
 n_cameras_step: 2             # added per planning retry
 direct: true                  # try the direct functional grasp from the table first
@@ -14,11 +15,15 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate
   plan_handover:
+    n_transforms: 64                 # T_j per supportive grasp: 24 left the white bottle infeasible in 2 of 8 seeds
     min_functional_distance_m: 0.08  # keep the supportive gripper off the trigger / handle the right hand takes
     object_up_tolerance_deg: 30.0    # hand the object over upright, as the functional grasp was made and tested
     palm_facing_world: [0.0, 1.0, 0.0]  # half the upright samples turn the right palm toward the robot's left
     quality_weight: 0.5              # prefer firm supportive grasps: + 0.5 (1 - quality / best) to Eq. 2
+    centre_weight: 0.5               # and ones near the centroid: + 0.5 d / max d (less gravity torque to turn it)
   handover:
     carry_speed: 0.5                 # share of the velocity limits while the left hand carries the object
     remeasure: true                  # in-hand ICP again at the handover pose: is the object still there?
     follow_remeasure: false          # and move f* with it (noisier there than at the view pose)
+    moved_deg: 25.0                  # a re-measurement turned this far from the refined pose: measure it again
+    moved_m: 0.05                    # (its noise at the handover pose reached 14 deg / 15 mm in a run)

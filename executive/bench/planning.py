@@ -63,8 +63,8 @@ def prepare_scene(sim: Any, category: Any, folder: str, yaw_deg: float, seed: in
     """Render the scene and run perception + registration; None when either fails."""
     from skills.perceive.geometric import perceive_geometric
     from skills.perceive.params import params_for_category
+    from skills.register.calibration import register_category
     from skills.register.params import ScaledRigidParams
-    from skills.register.scaled_rigid import register_observation
 
     sim.reset_scene({"category": category.name, "instance": folder, "yaw_deg": yaw_deg, "seed": seed})
     frame = sim.capture(sim.config.camera.name)
@@ -74,8 +74,7 @@ def prepare_scene(sim: Any, category: Any, folder: str, yaw_deg: float, seed: in
     obs = perceive_geometric(frame.depth, frame.K, frame.T_world_camera, mesh, params)
     if not obs.found:
         return None
-    reg = register_observation(obs, mesh, category.T_object_palm(), canonical.functional_point,
-                               ScaledRigidParams(seed=seed))
+    reg = register_category(obs, category, mesh, ScaledRigidParams(seed=seed))
     return {"observation": obs, "registration": reg} if reg.found else None
 
 

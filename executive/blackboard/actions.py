@@ -332,7 +332,7 @@ def command_hand(ctx: SkillContext, side: str, positions: dict[str, float], effo
 
 def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.ndarray, tol_m: float,
                       image: str = "handover_done") -> tuple[Failed | None, str]:
-    """Is the object in the right hand (the other hand is away)? ``functional_grasp_missed`` unless it is.
+    """Is the object in the right hand (the other hand is away)? ``object_dropped`` unless it is.
 
     The fingers keep their stall positions when what stopped them goes (the object slipped out, or they
     had closed on the other hand), so the hand squeezes again: fingers that stop short now hold the object,
@@ -359,6 +359,6 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
         return None, f"functional grasp held ({after.reason}; {view})"
     if seen.present:
         return None, f"functional grasp held (the fingers wrap it fully; {view})"
-    return Failed("functional_grasp_missed", f"the right hand lost the object: {after.reason}, and the camera does "
+    return Failed("object_dropped", f"the right hand lost the object: {after.reason}, and the camera does "
                   f"not see it in the hand ({seen.describe()})",
                   {"closure": after.closure, "points": seen.seen, "seen_through": seen.seen_through}), ""

@@ -52,9 +52,9 @@ def run(args: argparse.Namespace) -> int:
     from skills.objects.instance import load_instance
     from skills.perceive.geometric import perceive_geometric
     from skills.perceive.params import params_for_category
+    from skills.register.calibration import register_category
     from skills.register.metrics import chamfer_m
     from skills.register.params import ScaledRigidParams
-    from skills.register.scaled_rigid import register_observation
 
     if not np.isfinite(args.yaw):
         raise InvalidInput(f"--yaw must be a finite number of degrees, got {args.yaw}")
@@ -81,8 +81,7 @@ def run(args: argparse.Namespace) -> int:
             _write(args.json, result)
             sys.stderr.write(f"regrasp register: {obs.cause}: {obs.reason}\n")
             return 1
-        reg = register_observation(obs, canonical_mesh, category.T_object_palm(), canonical.functional_point,
-                                   ScaledRigidParams(seed=args.seed))
+        reg = register_category(obs, category, canonical_mesh, ScaledRigidParams(seed=args.seed))  # as the leaf does
         components.update(reg.seconds)
         result["seconds"] = sum(components.values())
         result["components"] = components

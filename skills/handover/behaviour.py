@@ -26,13 +26,17 @@ class HandoverLeafParams:
 
     Attributes:
         carry_speed: share (0, 1] of the velocity limits while the left hand carries the object to the
-            handover pose (acceleration and jerk scale with its square and cube).
+            view pose (the Observe leaf reads it too) and to the handover pose (acceleration and jerk scale
+            with its square and cube).
         remeasure: measure the object in the left gripper again at the handover pose (in-hand ICP with the
             right hand's pixels removed): a fit shows it is still there.
         follow_remeasure: also move f* with that measurement (the object turns upright on the way and slips;
             but the fit there is noisier than at the view pose: off by default).
         remeasure_max_deg, remeasure_max_m: largest correction accepted there [deg], [m].
         remeasure_min_m: smaller corrections of f* need no new right pregrasp [m].
+        moved_deg, moved_m: a re-measurement this far from the refined pose [deg], [m] means the object turned or
+            slid in the left gripper on the way: the right hand does not try, the tree measures the object again
+            at a view pose (``functional_grasp_missed`` with the left hand still holding it).
         seen_tol_m: the final check looks for the object within this of where the right hand should hold it [m].
     """
 
@@ -42,12 +46,14 @@ class HandoverLeafParams:
     remeasure_max_deg: float = 25.0
     remeasure_max_m: float = 0.04
     remeasure_min_m: float = 0.003
+    moved_deg: float = 12.0
+    moved_m: float = 0.03
     seen_tol_m: float = 0.025
 
     def __post_init__(self) -> None:
         if not 0.0 < self.carry_speed <= 1.0:
             raise ValueError(f"carry_speed must lie in (0, 1], got {self.carry_speed}")
-        for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "seen_tol_m"):
+        for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "moved_deg", "moved_m", "seen_tol_m"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
 
@@ -126,13 +132,17 @@ class Handover(SkillBehaviour):
         # the object moves in the left gripper on the way (it turns upright, gravity pulls along its axis):
         # measure it again here, where the right hand will take it; a fit is the evidence that it is still
         # there (else the camera must not see through it), and with follow_remeasure f* follows it
-        f_star, found, failure = self._remeasure(inputs, frame, plan.f_star, grasp, near, cancel)
+        f_star, found, failure, moved = self._remeasure(inputs, frame, plan.f_star, grasp, near, cancel)
         if failure:
             return failure
+        if moved:
+            return self._back_off(cancel, f_star, near, False, moved, {})
         if not found:
             failure = self._still_held(inputs, frame)
             if failure:
-                return failure
+                # not where the plan has it: slipped out, or turned in the gripper (then the tree measures it
+                # again at the view pose and tries again)
+                return self._back_off(cancel, f_star, near, False, failure.message, failure.evidence)
         actions.record_estimate(ctx, "handover", f_star=f_star, T_right_pregrasp=f_star @ actions.translation(
                                     grasp.pregrasp_offset_m),
                                 T_world_ee_left=kin.model.fk(actions.measured_q(ctx), robot.frames["left_ee"]))
@@ -151,28 +161,93 @@ class Handover(SkillBehaviour):
             shot = ctx.client.capture(robot.camera.name)
             ctx.recorder.save_image("handover_closed", shot.rgb, shot.depth)
         if not hold.held:
-            return Failed("functional_grasp_missed", f"right hand closed on nothing: {hold.reason}",
-                          {"closure": hold.closure})
+            return self._back_off(cancel, f_star, touch, True, f"right hand closed on nothing: {hold.reason}",
+                                  {"closure": hold.closure})
         # where the object sits in the right hand: the left hand's last estimate, seen from the right palm
         q_closed = actions.measured_q(ctx)
-        T_world_object = kin.model.fk(q_closed, robot.frames["left_ee"]) @ self._T_ee_object
+        T_world_left = kin.model.fk(q_closed, robot.frames["left_ee"])
+        T_world_object = T_world_left @ self._T_ee_object
         T_palm_object = np.linalg.inv(kin.model.fk(q_closed, robot.frames["right_palm_center"])) @ T_world_object
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         kin.collision.set_held_object(None)  # the right hand holds it now
-        # back the open gripper out along its approach axis; if it jams (a finger caught on the object or
-        # the right hand), the right hand holds the object already: go home from wherever it stopped
-        retreat = actions.move_linear(ctx, "left", plan.q_star @ actions.translation((0.0, 0.0, -RETREAT_M)), cancel,
-                                      "left hand retreat")
+        failure = self._left_away(cancel, kin, T_world_left, T_world_object, reg)
+        if failure:
+            return failure
+        failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, self._params.seen_tol_m)
+        return failure or Done(feedback=feedback)
+
+    def _left_away(self, cancel: threading.Event, kin: Any, T_world_left: np.ndarray, T_world_object: np.ndarray,
+                   reg: Any) -> Failed | None:
+        """The open left gripper backs out along its approach axis from where it is, then goes home around the
+        object, which hangs in the right hand now (its registered points are an obstacle there; the right hand,
+        which holds it, may touch them). If the way home cannot be planned around it (the right wrist next to
+        the points counts as a collision too), the plain way is taken."""
+        from skills.kinematics.collision import AllowedContact
+
+        ctx = self.context
+        assert ctx is not None
+        robot = ctx.robot
+        retreat = None
+        for share in (1.0, 0.5):  # a shorter retreat where the full one leaves the arm's reach
+            back = T_world_left @ actions.translation((0.0, 0.0, -share * RETREAT_M))
+            retreat = actions.move_linear(ctx, "left", back, cancel, "left hand retreat")
+            if retreat is None or retreat.cause != "ik_failed":
+                break
         if retreat is not None and retreat.cause not in ("motion_execution_failed", "ik_failed"):
             return retreat
         home_left = {j: robot.home[j] for j in robot.groups["left_arm"]}
-        failure = actions.move_joints(ctx, home_left, cancel, "left arm home", fix_start_rad=0.2)
+        centre = T_world_object[:3, :3] @ reg.mesh_in_object_frame().vertices.mean(axis=0) + T_world_object[:3, 3]
+        c = (float(centre[0]), float(centre[1]), float(centre[2]))
+        holder = (AllowedContact("right_hand", c, 0.3),)
+        actions.set_obstacles(kin, actions.transform_points(T_world_object, reg.mesh_in_object_frame().vertices))
+        try:
+            failure = actions.move_joints(ctx, home_left, cancel, "left arm home around the object", allowed=holder,
+                                          fix_start_rad=0.2)
+        finally:
+            actions.set_obstacles(kin, None)
+        if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
+            failure = actions.move_joints(ctx, home_left, cancel, "left arm home", fix_start_rad=0.2)
+        if failure is not None and failure.cause == "motion_plan_failed" and retreat is None:
+            # the open gripper is 15 cm back already: it may stay there; the right hand's hold is what counts
+            self.feedback_message = f"left arm stays retreated ({failure.message})"
+            return None
         if failure:
             if retreat is not None:
                 return Failed(failure.cause, f"{retreat.message}; then {failure.message}", failure.evidence)
             return failure
-        failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, self._params.seen_tol_m)
-        return failure or Done(feedback=feedback)
+        return None
+
+    def _back_off(self, cancel: threading.Event, f_star: np.ndarray, allowed: Any, approached: bool, why: str,
+                  evidence: dict[str, Any]) -> Failed:
+        """The functional grasp is not made here: the right hand opens, backs out to its pregrasp and goes home.
+
+        Returns ``functional_grasp_missed`` while the left hand still holds the object (squeezed again: fingers
+        that stop short hold it; the tree measures it again at a view pose and hands it over again),
+        ``object_dropped`` when the left hand closes on nothing, or the failure of the right arm's moves.
+        """
+        from skills.grasp.inhand import fingers_hold
+
+        ctx = self.context
+        assert ctx is not None
+        robot, grasp = ctx.robot, ctx.category.grasp
+        actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
+        if approached:
+            failure = actions.move_linear(ctx, "right", f_star @ actions.translation(grasp.pregrasp_offset_m), cancel,
+                                          "right hand backs off", allowed=allowed)
+            if failure is not None and failure.cause not in ("motion_execution_failed", "ik_failed"):
+                return Failed(failure.cause, f"{why}; backing off: {failure.message}", failure.evidence)
+        home_right = {j: robot.home[j] for j in robot.groups["right_arm"]}
+        failure = actions.move_joints(ctx, home_right, cancel, "right arm home", fix_start_rad=0.2)
+        if failure is not None:
+            return Failed(failure.cause, f"{why}; then {failure.message}", failure.evidence)
+        open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
+        squeeze = actions.command_hand(ctx, "left", closed_q, robot.hand_preset("left", "max_effort_nm"))
+        left = fingers_hold(squeeze.state.as_dict(), open_q, closed_q, squeeze.stalled)
+        if not left.held:
+            return Failed("object_dropped", f"{why}; the left hand closes on nothing ({left.reason})",
+                          {**evidence, "left_closure": left.closure})
+        return Failed("functional_grasp_missed", f"{why}; the right hand backed off, the left hand still holds the "
+                      f"object ({left.reason})", {**evidence, "left_closure": left.closure})
 
     def _still_held(self, inputs: dict[str, Any], frame: Any) -> Failed | None:
         """``object_dropped`` when the camera sees through where the object should be in the left hand at the
@@ -192,10 +267,11 @@ class Handover(SkillBehaviour):
         return None
 
     def _remeasure(self, inputs: dict[str, Any], frame: Any, f_star: np.ndarray, grasp: Any, touch: Any,
-                   cancel: threading.Event) -> tuple[np.ndarray, bool, Failed | None]:
+                   cancel: threading.Event) -> tuple[np.ndarray, bool, Failed | None, str]:
         """In-hand ICP on the handover pose's frame (the right hand's pixels removed). With ``follow_remeasure``
         f* follows the object when the fit is good and the corrected right pregrasp is reachable; else f* stays.
-        Returns (f*, whether the fit found the object, failure of the move to a corrected pregrasp)."""
+        Returns (f*, whether the fit found the object, failure of the move to a corrected pregrasp, why the object
+        counts as moved in the gripper or "")."""
         from skills.refine.in_hand import refine_in_hand
         from skills.refine.params import InHandParams
 
@@ -203,7 +279,7 @@ class Handover(SkillBehaviour):
         assert ctx is not None
         p = self._params
         if not p.remeasure:
-            return f_star, False, None
+            return f_star, False, None, ""
         reg, executed = inputs[keys.REGISTRATION], inputs[keys.EXECUTED_GRASP]
         kin = actions.kinematics(ctx)
         q = actions.measured_q(ctx)
@@ -217,22 +293,25 @@ class Handover(SkillBehaviour):
                                 reg.mesh_in_object_frame(), params)
         if not result.found:
             self.feedback_message = f"handover pose: object not re-measured ({result.reason})"
-            return f_star, False, None
+            return f_star, False, None, ""
         T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
         f_new = result.T_world_object @ T_object_palm
         actions.record_estimate(ctx, "handover_remeasure", f_prime=f_new,
                                 T_ee_object=np.linalg.inv(T_world_ee) @ result.T_world_object)
+        if result.rotation_deg > p.moved_deg or result.translation_m > p.moved_m:
+            return f_star, True, None, (f"the object moved in the left gripper on the way to the handover pose "
+                                        f"({result.rotation_deg:.0f} deg, {1000 * result.translation_m:.0f} mm)")
         if not p.follow_remeasure:
-            return f_star, True, None
+            return f_star, True, None, ""
         self._T_ee_object = np.linalg.inv(T_world_ee) @ result.T_world_object
         if np.linalg.norm(f_new[:3, 3] - f_star[:3, 3]) < p.remeasure_min_m:
-            return f_new, True, None
+            return f_new, True, None, ""
         q_full = kin.model.full_q(q)
         T_pre = f_new @ actions.translation(grasp.pregrasp_offset_m)
         pre = kin.model.ik("right", T_pre, q_ref=np.array([q[j] for j in ctx.robot.groups["right_arm"]]),
                            q_full=q_full)
         if not (pre.found and kin.collision.is_free(kin.model.with_arm(q_full, "right", pre.q), touch)):
-            return f_star, True, None  # the corrected pregrasp is out of reach: keep the plan's
+            return f_star, True, None, ""  # the corrected pregrasp is out of reach: keep the plan's
         failure = actions.move_joints(ctx, actions.arm_goal(ctx, "right", pre.q), cancel,
                                       "right arm to the corrected pregrasp", allowed=touch)
-        return f_new, True, failure
+        return f_new, True, failure, ""

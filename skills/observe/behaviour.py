@@ -14,6 +14,7 @@ import numpy as np
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.grasp.inhand import fingers_hold
+from skills.handover.behaviour import HandoverLeafParams
 from skills.observe.view_pose import ViewPoseParams, compute_view_pose
 
 DROP_TOL_M = 0.03  # before the in-hand correction the object is within a few centimetres of its grasp pose
@@ -46,7 +47,10 @@ class Observe(SkillBehaviour):
             kin.collision.set_held_object(None)
             return Failed("ik_failed", f"no feasible view pose: {view.reason}",
                           {"candidates_tried": view.candidates_tried}, components)
-        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", view.q_left), cancel, "to the view pose")
+        # the object is held: as gently as the handover leaf carries it (skills.handover.carry_speed)
+        carry = ctx.tree.skill_params("handover", HandoverLeafParams).carry_speed
+        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", view.q_left), cancel, "to the view pose",
+                                      speed=carry)
         kin.collision.set_held_object(None)
         if failure:
             return Failed(failure.cause, failure.message, failure.evidence, components)

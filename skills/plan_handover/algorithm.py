@@ -265,12 +265,19 @@ def _upright(rng: np.random.Generator, params: HandoverParams, T_world_object: n
     return upright_rotations(rng, params.n_transforms, T_world_object[:3, 2], tolerance, facing)
 
 
-def _grasp_costs(grasps: Sequence[Any], weight: float) -> np.ndarray:
-    """Per grasp ``weight * (1 - quality / best quality)`` (0 for all when the qualities are unknown)."""
+def _grasp_costs(grasps: Sequence[Any], weight: float, centre_weight: float = 0.0,
+                 centre_world: np.ndarray | None = None) -> np.ndarray:
+    """Per grasp ``weight * (1 - quality / best quality)`` (0 when the qualities are unknown) plus
+    ``centre_weight * d / max d`` of its distance d to the object's centroid (0 without a centroid)."""
     q = np.array([float(getattr(g, "quality", 0.0)) for g in grasps])
-    if weight == 0.0 or q.size == 0 or not np.all(np.isfinite(q)) or q.max() <= 0.0:
-        return np.zeros(len(grasps))
-    return weight * (1.0 - np.clip(q / q.max(), 0.0, 1.0))
+    costs = np.zeros(len(grasps))
+    if weight != 0.0 and q.size and np.all(np.isfinite(q)) and q.max() > 0.0:
+        costs += weight * (1.0 - np.clip(q / q.max(), 0.0, 1.0))
+    if centre_weight != 0.0 and centre_world is not None and len(grasps):
+        d = np.array([float(np.linalg.norm(np.asarray(g.T_world_grasp)[:3, 3] - centre_world)) for g in grasps])
+        if d.max() > 0.0:
+            costs += centre_weight * d / d.max()
+    return costs
 
 
 def _grasp_poses(grasps: Sequence[Any]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -326,7 +333,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     T_f = _pose(T_world_functional, "T_world_functional")
     T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
     poses = _grasp_poses(grasps)
-    grasp_costs = _grasp_costs(grasps, params.quality_weight)
+    centroid = None if object_points_world is None else np.asarray(object_points_world, float).reshape(-1, 3).mean(0)
+    grasp_costs = _grasp_costs(grasps, params.quality_weight, params.centre_weight, centroid)
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
                      object_points_world)
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)

@@ -60,6 +60,10 @@ class HandoverParams:
             more): ``quality_weight * (1 - quality_i / max quality)`` of the supportive grasp q_i, so
             h* prefers a firm supportive grasp to a weaker one with joints slightly farther from their
             limits; 0 is the paper's cost alone. The total then lies in [0, 1 + quality_weight].
+        centre_weight: weight of a third cost component, ``centre_weight * d_i / max d`` of the supportive
+            grasp's distance d_i to the object's centroid (of ``object_points_world``): gravity's torque
+            about the fingers grows with it, and the object turns in the gripper while it is carried;
+            0 leaves it out.
         seed: seed of the transform sampler and the IK seeds.
     """
 
@@ -86,10 +90,11 @@ class HandoverParams:
     palm_facing_fraction: float = 0.5
     palm_facing_spread_deg: float = 45.0
     quality_weight: float = 0.0
+    centre_weight: float = 0.0
     seed: int = 0
 
     def __post_init__(self) -> None:
-        for name in ("min_hand_distance_m", "min_functional_distance_m", "quality_weight"):
+        for name in ("min_hand_distance_m", "min_functional_distance_m", "quality_weight", "centre_weight"):
             if not getattr(self, name) >= 0.0:
                 raise InvalidInput(f"HandoverParams.{name} must be >= 0, got {getattr(self, name)}")
         if not 0.0 <= self.palm_facing_fraction <= 1.0 or not 0.0 <= self.palm_facing_spread_deg <= 180.0:

@@ -27,7 +27,15 @@ class InHandParams:
         start_rotation_deg, start_translation_m: perturbed starts around the expected pose
             (+- about each object axis, +- along each axis) beside the expected pose itself.
         max_rotation_deg, max_translation_m: solutions that move the object farther than this
-            from the expected pose are rejected (ICP flips, e.g. the 90-degree ones of the paper).
+            from the expected pose are rejected (ICP flips, e.g. the 90-degree ones of the paper);
+            a slip about the gripper's closing axis is counted apart, up to ``max_slip_deg``.
+        slip_start_deg: starts turned by +- each of these about the closing axis through the tool point
+            (an object held by its sides turns there under gravity while the arm moves it).
+        max_slip_deg: the largest turn about the closing axis accepted (0: none beyond max_rotation_deg).
+        wide_start_rotation_deg, wide_max_rotation_deg, wide_min_fitness: when every solution moved the object
+            too far (the supportive grasp tipped it over), a second round starts turned by +- the first about
+            each object axis and accepts turns up to the second, with at least the third fitness
+            (wide_max_rotation_deg <= max_rotation_deg: no second round).
         inlier_m: inlier distance for fitness and RMSE.
         free_space_margin_m: margin of the free-space test that breaks ties between solutions.
         min_points: fewer observed object points than this is ``refinement_failed``.
@@ -52,6 +60,11 @@ class InHandParams:
     start_translation_m: float = 0.015
     max_rotation_deg: float = 30.0
     max_translation_m: float = 0.06
+    slip_start_deg: tuple[float, ...] = (25.0, 50.0)
+    max_slip_deg: float = 60.0
+    wide_start_rotation_deg: float = 35.0
+    wide_max_rotation_deg: float = 70.0
+    wide_min_fitness: float = 0.8
     inlier_m: float = 0.005
     free_space_margin_m: float = 0.012
     min_points: int = 100
@@ -70,7 +83,12 @@ class InHandParams:
             "max_rotation_deg", "max_translation_m", "inlier_m", "free_space_margin_m", "max_rmse_m")}
         bad = [k for k, v in positive.items() if not (np.isfinite(v) and v > 0)]
         bad += [k for k in ("model_points", "iterations", "min_points") if int(getattr(self, k)) < 1]
-        bad += [k for k in ("start_rotation_deg", "start_translation_m") if getattr(self, k) < 0]
+        bad += [k for k in ("start_rotation_deg", "start_translation_m", "max_slip_deg", "wide_start_rotation_deg",
+                            "wide_max_rotation_deg") if getattr(self, k) < 0]
+        if not 0.0 <= self.wide_min_fitness <= 1.0:
+            bad.append("wide_min_fitness")
+        if any(not (np.isfinite(d) and d > 0) for d in self.slip_start_deg):
+            bad.append("slip_start_deg")
         if bad:
             raise InvalidInput(f"InHandParams: invalid {', '.join(bad)} (must be positive)")
         if not 0.0 <= self.score_margin <= 1.0:

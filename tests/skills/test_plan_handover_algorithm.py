@@ -245,3 +245,23 @@ def test_quality_weight_prefers_the_firmer_supportive_grasp(scene, robot, collis
         1.0 - q[plain.grasp_index] / q.max())
     with pytest.raises(InvalidInput):
         HandoverParams(quality_weight=-0.1)
+
+
+def test_centre_weight_prefers_a_supportive_grasp_near_the_centroid(scene, robot, collision):
+    mesh, grasps, T_obj, f = scene
+    points = np.asarray(mesh.vertices) @ T_obj[:3, :3].T + T_obj[:3, 3]
+    base = HandoverParams(seed=0, c_stop=0.0, n_transforms=8, max_grasps=8)
+    d = np.array([np.linalg.norm(g.T_world_grasp[:3, 3] - points.mean(axis=0)) for g in grasps])
+    plain = plan_handover(grasps, f, robot, collision, base, T_world_object=T_obj, object_points_world=points)
+    near = plan_handover(grasps, f, robot, collision, dataclasses.replace(base, centre_weight=2.0),
+                         T_world_object=T_obj, object_points_world=points)
+    assert plain.found and near.found
+    from skills.plan_handover.cost import joint_limit_proximity_cost
+
+    idx = np.concatenate([robot.group_indices("left"), robot.group_indices("right")])
+    joints = joint_limit_proximity_cost(np.concatenate([near.q_left, near.q_right]), robot.lower[idx],
+                                        robot.upper[idx], base.eps_rad)
+    assert near.cost == pytest.approx(joints + 2.0 * d[near.grasp_index] / d.max())
+    assert d[near.grasp_index] <= d[plain.grasp_index] + 1e-12
+    with pytest.raises(InvalidInput):
+        HandoverParams(centre_weight=-1.0)

@@ -81,6 +81,38 @@ def test_object_turned_far_in_the_hand_is_refinement_failed() -> None:
     assert not res.found and res.cause == "refinement_failed", res.reason
 
 
+@pytest.mark.parametrize("slip_deg", [-45.0, 40.0])
+def test_object_slipped_about_the_closing_axis_is_found(slip_deg: float) -> None:
+    """Gravity turns an object held by its sides about the fingers' closing axis: far past max_rotation_deg."""
+    turn = np.eye(4)
+    turn[:3, :3] = Rotation.from_rotvec(np.radians(slip_deg) * T_WORLD_EE[:3, 0]).as_matrix()
+    turn[:3, 3] = T_WORLD_EE[:3, 3] - turn[:3, :3] @ T_WORLD_EE[:3, 3]  # about the axis through the tool point
+    T_actual = turn @ T_WORLD_OBJECT_EXPECTED
+    depth, K, camera = _capture(T_actual, 3)
+    res = refine_in_hand(depth, K, camera, T_WORLD_EE, T_WORLD_OBJECT_EXPECTED, spray_like_mesh(), InHandParams())
+    assert res.found, res.reason
+    assert np.linalg.norm(res.T_world_object[:3, 3] - T_actual[:3, 3]) < 0.003
+    err = Rotation.from_matrix(res.T_world_object[:3, :3].T @ T_actual[:3, :3]).magnitude()
+    assert np.degrees(err) < 1.5 and abs(res.rotation_deg - abs(slip_deg)) < 1.5
+    strict = refine_in_hand(depth, K, camera, T_WORLD_EE, T_WORLD_OBJECT_EXPECTED, spray_like_mesh(),
+                            InHandParams(slip_start_deg=(), max_slip_deg=0.0))
+    assert not strict.found  # without the slip starts and bound: turned too far
+
+
+def test_object_tipped_past_the_first_round_is_found_by_the_wide_round() -> None:
+    """Tipped 45 deg about an axis across the closing axis (the grasp pushed one end): beyond max_rotation_deg."""
+    T_actual = T_WORLD_OBJECT_EXPECTED @ pose([0.0, np.radians(45.0), 0.0], [0.0, 0.0, 0.0])
+    depth, K, camera = _capture(T_actual, 4)
+    res = refine_in_hand(depth, K, camera, T_WORLD_EE, T_WORLD_OBJECT_EXPECTED, spray_like_mesh(), InHandParams())
+    assert res.found, res.reason
+    assert "wide search" in res.reason
+    err = Rotation.from_matrix(res.T_world_object[:3, :3].T @ T_actual[:3, :3]).magnitude()
+    assert np.degrees(err) < 2.0 and np.linalg.norm(res.T_world_object[:3, 3] - T_actual[:3, 3]) < 0.004
+    narrow = refine_in_hand(depth, K, camera, T_WORLD_EE, T_WORLD_OBJECT_EXPECTED, spray_like_mesh(),
+                            InHandParams(wide_max_rotation_deg=0.0))
+    assert not narrow.found
+
+
 def test_bad_pose_raises_invalid_input() -> None:
     depth, K, camera = _capture(None, 0)
     with pytest.raises(InvalidInput):

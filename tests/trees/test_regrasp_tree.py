@@ -132,11 +132,27 @@ def test_refinement_failure_tries_other_view_poses() -> None:
     assert coverage()["OtherViewPose"] == 2
 
 
-def test_functional_grasp_missed_is_final() -> None:
+def test_functional_grasp_missed_measures_again_and_hands_over_again() -> None:
     tree, log, _, _ = build({"direct_plan": ["ik_failed"], "handover": ["functional_grasp_missed"]})
     tick_to_end(tree)
+    assert tree.root.status == Status.SUCCESS
+    assert log == HANDOVER_PATH + ["observe", "refine", "handover"]  # the object stays in the left hand
+    assert coverage()["RetryHandover"] == 1
+
+
+def test_motion_plan_failed_on_the_way_to_the_handover_tries_again_from_the_view_pose() -> None:
+    tree, log, _, _ = build({"direct_plan": ["ik_failed"], "handover": ["motion_plan_failed"]})
+    tick_to_end(tree)
+    assert tree.root.status == Status.SUCCESS
+    assert log == HANDOVER_PATH + ["observe", "refine", "handover"]
+
+
+def test_functional_grasp_missed_every_time_ends_after_bounded_attempts() -> None:
+    cfg = TreeConfig(attempts=Attempts(handover=2))
+    tree, log, _, _ = build({"direct_plan": ["ik_failed"], "handover": ["functional_grasp_missed"] * 5}, cfg)
+    tick_to_end(tree)
     assert tree.root.status == Status.FAILURE and failure().cause == "functional_grasp_missed"
-    assert log.count("handover") == 1 and log.count("prepare") == 1
+    assert log.count("handover") == 2 and log.count("observe") == 2 and log.count("prepare") == 1
 
 
 def test_guard_halts_running_leaf_on_driver_loss() -> None:

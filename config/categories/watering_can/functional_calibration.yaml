@@ -1,0 +1,45 @@
+# functional point calibration of the scaled rigid registration (skills/register/calibration.py)
+made_by: python -m sim.objects.functional_calibration --category watering_can --seed
+  0
+model: none
+views:
+  train_views: 24
+  used: 15
+  instances: 6
+  left_out:
+  - train_00 yaw -30
+  - train_00 yaw 0
+  - train_00 yaw 30
+  - train_01 yaw -30
+  - train_01 yaw 0
+  - train_01 yaw 30
+  - train_03 yaw 30
+  - train_04 yaw -30
+  - train_05 yaw 30
+leave_one_instance_out:
+  none:
+    loo_median_mm: 6.9
+    loo_mean_mm: 10.2
+  offset:
+    loo_median_mm: 7.4
+    loo_mean_mm: 10.9
+  linear ridge 0.01:
+    loo_median_mm: 10.4
+    loo_mean_mm: 14.3
+  linear ridge 0.1:
+    loo_median_mm: 7.5
+    loo_mean_mm: 12.7
+offset_m:
+- 0.0
+- 0.0
+- 0.0
+gain_m:
+- - 0.0
+  - 0.0
+  - 0.0
+- - 0.0
+  - 0.0
+  - 0.0
+- - 0.0
+  - 0.0
+  - 0.0

@@ -1,0 +1,131 @@
+"""Fit a category's functional point calibration (``skills.register.calibration``) on its training instances.
+
+Every training instance lies on its side in the stand-in at the benchmark's three yaws; its depth image
+is perceived and registered exactly as at run time (``perceive_geometric``, ``register_observation``,
+seeded); the residual of the instance's own annotated functional point in the registered object frame,
+``r = R^T (f_true - t) - s * f0``, is the target. Views whose registration failed (residual over
+``OUTLIER_M``: a flipped fit) are left out. Candidate models - none, a constant offset, and the linear
+``offset + gain @ (s - 1)`` with a few ridge weights - are compared by leave-one-instance-out error
+(median over the views), each only with enough training instances left (``MIN_INSTANCES``); the best
+is written to ``config/categories/<category>/functional_calibration.yaml``
+with the command, seed and figures. Held-out instances are never used.
+
+    python -m sim.objects.functional_calibration --category spray_bottle --seed 0
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from skills.register.calibration import FILE_NAME
+
+YAWS_DEG = {"spray_bottle": (-45.0, 0.0, 45.0), "watering_can": (-30.0, 0.0, 30.0)}
+OUTLIER_M = 0.04
+RIDGE = (0.01, 0.1)
+MIN_INSTANCES = {"offset": 3, "linear": 8}  # the linear model has 4 coefficients per axis: 2 instances each
+
+
+def residuals(category: str, seed: int) -> list[dict[str, Any]]:
+    """One row per training view: instance name, yaw, registered scale and residual [m] (or None)."""
+    from sim.backend import SimBackend
+    from skills.objects.category import load_category
+    from skills.objects.instance import load_instance
+    from skills.perceive.geometric import perceive_geometric
+    from skills.perceive.params import params_for_category
+    from skills.register.params import ScaledRigidParams
+    from skills.register.scaled_rigid import register_observation
+
+    cat = load_category(category)
+    canonical = cat.canonical()
+    mesh = canonical.load_mesh()
+    f0 = np.asarray(canonical.functional_point, dtype=float)
+    params = params_for_category(category, cat.extent_min_m, cat.extent_max_m, seed=seed)
+    rows: list[dict[str, Any]] = []
+    with SimBackend(seed=seed) as sim:
+        for folder in cat.instance_folders("train"):
+            inst = load_instance(folder)
+            for yaw in YAWS_DEG[category]:
+                sim.reset_scene({"category": category, "instance": str(folder), "yaw_deg": yaw, "seed": seed})
+                frame = sim.capture(sim.config.camera.name)
+                obs = perceive_geometric(frame.depth, frame.K, frame.T_world_camera, mesh, params)
+                row: dict[str, Any] = {"instance": inst.name, "yaw_deg": yaw, "scale": None, "residual": None}
+                if obs.found:
+                    reg = register_observation(obs, mesh, cat.T_object_palm(), f0, ScaledRigidParams(seed=seed))
+                    if reg.found:
+                        f_true = np.asarray(sim.evaluate(hold_s=0.0)["functional_point_world"], dtype=float)
+                        R, t = reg.T_world_object[:3, :3], reg.T_world_object[:3, 3]
+                        row.update(scale=np.asarray(reg.scale, dtype=float),
+                                   residual=R.T @ (f_true - t) - reg.scale * f0)
+                rows.append(row)
+    return rows
+
+
+def _features(scale: np.ndarray, model: str) -> np.ndarray:
+    return np.ones(1) if model == "offset" else np.concatenate([[1.0], scale - 1.0])
+
+
+def fit(rows: list[dict[str, Any]], model: str, ridge: float) -> tuple[np.ndarray, np.ndarray]:
+    """(offset (3,), gain (3, 3)) of ``model`` ('none', 'offset', 'linear') by ridge least squares."""
+    if model == "none" or not rows:
+        return np.zeros(3), np.zeros((3, 3))
+    X = np.array([_features(r["scale"], model) for r in rows])
+    Y = np.array([r["residual"] for r in rows])
+    L = ridge * np.eye(X.shape[1])
+    L[0, 0] = 0.0  # the offset is not shrunk
+    W = np.linalg.solve(X.T @ X + L, X.T @ Y)
+    gain = W[1:].T if model == "linear" else np.zeros((3, 3))
+    return W[0], gain
+
+
+def leave_one_instance_out(rows: list[dict[str, Any]], model: str, ridge: float) -> np.ndarray:
+    """Errors [m] of each view's residual predicted by a model fitted without its instance."""
+    errors = []
+    for name in sorted({r["instance"] for r in rows}):
+        offset, gain = fit([r for r in rows if r["instance"] != name], model, ridge)
+        errors += [float(np.linalg.norm(r["residual"] - offset - gain @ (r["scale"] - 1.0)))
+                   for r in rows if r["instance"] == name]
+    return np.asarray(errors)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m sim.objects.functional_calibration",
+                                     description="fit the functional point calibration on the training instances")
+    parser.add_argument("--category", required=True, choices=tuple(YAWS_DEG))
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    rows = residuals(args.category, args.seed)
+    good = [r for r in rows if r["residual"] is not None and np.linalg.norm(r["residual"]) < OUTLIER_M]
+    n_instances = len({r["instance"] for r in good})
+    candidates = [("none", 0.0), ("offset", 0.0)] + [("linear", lam) for lam in RIDGE]
+    scores = {(m, lam): leave_one_instance_out(good, m, lam) for m, lam in candidates}
+    allowed = [c for c in candidates if n_instances >= MIN_INSTANCES.get(c[0], 0)]
+    (model, ridge) = min(allowed, key=lambda c: float(np.median(scores[c])))
+    offset, gain = fit(good, model, ridge)
+    figures = {f"{m}{'' if m != 'linear' else f' ridge {lam}'}": {
+        "loo_median_mm": round(1000 * float(np.median(e)), 1), "loo_mean_mm": round(1000 * float(np.mean(e)), 1)}
+        for (m, lam), e in scores.items()}
+    out = Path("config/categories") / args.category / FILE_NAME
+    doc = {
+        "made_by": f"python -m sim.objects.functional_calibration --category {args.category} --seed {args.seed}",
+        "model": model if model != "linear" else f"linear, ridge {ridge}",
+        "views": {"train_views": len(rows), "used": len(good), "instances": n_instances,
+                  "left_out": [f"{r['instance']} yaw {r['yaw_deg']:g}" for r in rows if all(r is not g for g in good)]},
+        "leave_one_instance_out": figures,
+        "offset_m": [round(float(v), 6) for v in offset],
+        "gain_m": [[round(float(v), 6) for v in row] for row in gain],
+    }
+    out.write_text("# functional point calibration of the scaled rigid registration "
+                   "(skills/register/calibration.py)\n" + yaml.safe_dump(doc, sort_keys=False))
+    print(yaml.safe_dump(doc, sort_keys=False))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
