@@ -32,7 +32,7 @@ class RetryOnCause(py_trees.decorators.Decorator):
     Args:
         name: branch name (also its name in the coverage table).
         child: the subtree to retry.
-        causes: failure causes this branch handles.
+        causes: failure causes this branch handles; ``cause@stage`` handles a cause only from that stage.
         max_attempts: total runs of the child (>= 1).
         on_retry: called with the params dict before each retry; returns the updated dict
             (e.g. more virtual cameras, the next view pose).
@@ -42,7 +42,7 @@ class RetryOnCause(py_trees.decorators.Decorator):
                  max_attempts: int, on_retry: Callable[[dict[str, Any]], dict[str, Any]] | None = None) -> None:
         super().__init__(name=name, child=child)
         self.causes = frozenset(causes)
-        unknown = self.causes - set(CAUSES)
+        unknown = {c.split("@", 1)[0] for c in self.causes} - set(CAUSES)
         if unknown:
             raise ValueError(f"unknown causes {sorted(unknown)}; valid causes: {', '.join(CAUSES)}")
         if max_attempts < 1:
@@ -60,7 +60,7 @@ class RetryOnCause(py_trees.decorators.Decorator):
         if status != Status.FAILURE:
             return status
         failure: FailureRecord | None = self.bb.get(keys.FAILURE) if self.bb.exists(keys.FAILURE) else None
-        if failure is None or failure.cause not in self.causes:
+        if failure is None or not ({failure.cause, f"{failure.cause}@{failure.stage}"} & self.causes):
             return Status.FAILURE
         if self.attempt >= self.max_attempts:
             self.feedback_message = f"{failure.cause}: gave up after {self.attempt} attempts"

@@ -3,7 +3,7 @@
 Retry and fallback branches are chosen by failure cause (DESIGN.md §6)::
 
     Guard "DriverGuard"                          driver_lost / estop -> halt, FAILURE
-    └─ RetryOnCause "ReplanOnMiss"                grasp_missed, object_dropped
+    └─ RetryOnCause "ReplanOnMiss"                grasp_missed, object_dropped, handover_infeasible from refine
        └─ Sequence "Attempt"
           ├─ prepare                              arms home, hands open
           ├─ RetryOnCause "Recapture"             perception_no_object, perception_low_confidence,
@@ -43,7 +43,9 @@ STAGES = ("prepare", "capture", "perceive", "register", "direct_plan", "direct_e
           "plan_handover", "grasp", "observe", "refine", "handover")
 PERCEPTION_CAUSES = ("perception_no_object", "perception_low_confidence", "registration_diverged")
 PLANNING_CAUSES = ("no_supportive_grasp", "handover_infeasible")
-REPLAN_CAUSES = ("grasp_missed", "object_dropped")
+# handover_infeasible@refine: the object turned in the left gripper so far that no handover is left around
+# the held grasp: put it back (Prepare) and grasp it again
+REPLAN_CAUSES = ("grasp_missed", "object_dropped", "handover_infeasible@refine")
 VIEW_CAUSES = ("refinement_failed",)
 HANDOVER_CAUSES = ("functional_grasp_missed", "motion_plan_failed")
 

@@ -20,7 +20,7 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     object_up_tolerance_deg: 30.0    # hand the object over upright, as the functional grasp was made and tested
     palm_facing_world: [0.0, 1.0, 0.0]  # half the upright samples turn the right palm toward the robot's left
     quality_weight: 0.5              # prefer firm supportive grasps: + 0.5 (1 - quality / best) to Eq. 2
-    centre_weight: 0.5               # and ones near the centroid: + 0.5 d / max d (less gravity torque to turn it)
+    centre_weight: 0.0               # grasps near the centroid (less torque to turn it) left the hands no room: off
   handover:
     carry_speed: 0.5                 # share of the velocity limits while the left hand carries the object
     remeasure: true                  # in-hand ICP again at the handover pose: is the object still there?

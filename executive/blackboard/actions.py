@@ -336,8 +336,9 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
 
     The fingers keep their stall positions when what stopped them goes (the object slipped out, or they
     had closed on the other hand), so the hand squeezes again: fingers that stop short now hold the object,
-    the only thing left between them. Fingers that close fully may still wrap a thin handle: then the
-    camera must see the object where ``T_palm_object`` (the object in the palm frame) puts it.
+    the only thing left between them, unless the camera sees through where ``T_palm_object`` (the object in
+    the palm frame) puts it (fingers can also stop on each other). Fingers that close fully may still wrap a
+    thin handle: then the camera must see the object there.
 
     Returns:
         (failure or None, feedback for a hold).
@@ -355,7 +356,7 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
     seen = object_evidence(ctx, q, "right", frame, registration, T_world_palm @ T_palm_object, tol_m,
                            robot.table.top_z + 0.01)
     view = f"{seen.seen} points seen" if seen.present else "not seen where expected"
-    if after.held:
+    if after.held and not seen.gone:
         return None, f"functional grasp held ({after.reason}; {view})"
     if seen.present:
         return None, f"functional grasp held (the fingers wrap it fully; {view})"

@@ -11,17 +11,17 @@ import time
 from pathlib import Path
 
 from executive.commands.run import add_run_arguments, check_common, finish, make_injector
+from executive.commands.sim import DEFAULT_INSTANCE
 from skills.errors import InvalidInput
 
 NAME = "demo"
 HELP = "regrasp a held-out object in the PyBullet stand-in (a child process) over zenoh"
-DEFAULT_INSTANCE = {"spray_bottle": "white", "watering_can": "dark_green"}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_run_arguments(parser)
     parser.add_argument("--instance", default=None,
-                        help="instance folder or held-out test instance name (default: white / dark_green)")
+                        help="instance folder or held-out test instance name (default: white / light_green)")
     parser.add_argument("--yaw", type=float, default=0.0, help="yaw of the lying object [deg] (default 0)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet window")
     parser.add_argument("--debug-trace", default=None, metavar="FILE",

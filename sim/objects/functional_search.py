@@ -213,8 +213,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--holder-force-n", type=float, default=30.0)
     ap.add_argument("--keep", type=int, default=5, help="candidates re-run under perturbations")
     ap.add_argument("--perturbations", type=int, default=10)
+    ap.add_argument("--check-held-out", action="store_true",
+                    help="only run the committed grasp, placed exactly, on the held-out instances and print the "
+                         "stand-in's verdicts (an evaluation: the search never sees them)")
     args = ap.parse_args(argv)
     cat = load_category(args.category)
+    if args.check_held_out:
+        bench = Bench(cat, args.clearance_mm / 1000.0, args.holder_force_n)
+        try:
+            for folder in cat.instance_folders("test"):
+                out = bench.trial(load_instance(folder), current(args.category))
+                print(json.dumps({"instance": folder.name, **{k: round(float(v), 1) if isinstance(v, float) else v
+                                                              for k, v in out.items()}}))
+        finally:
+            bench.close()
+        return 0
     rng = np.random.default_rng(args.seed)
     canonical = cat.canonical()
     train = [load_instance(f) for f in cat.instance_folders("train")]

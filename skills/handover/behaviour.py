@@ -171,17 +171,22 @@ class Handover(SkillBehaviour):
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         kin.collision.set_held_object(None)  # the right hand holds it now
         failure = self._left_away(cancel, kin, T_world_left, T_world_object, reg)
-        if failure:
+        if failure is not None and cancel.is_set():
             return failure
+        # the right hand holds the object or nothing: whatever the left arm managed, that decides
+        left_note = f"; the left arm stays where it is ({failure.message})" if failure is not None else ""
         failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, self._params.seen_tol_m)
-        return failure or Done(feedback=feedback)
+        if failure is not None:
+            return Failed(failure.cause, failure.message + left_note, failure.evidence)
+        return Done(feedback=feedback + left_note)
 
     def _left_away(self, cancel: threading.Event, kin: Any, T_world_left: np.ndarray, T_world_object: np.ndarray,
                    reg: Any) -> Failed | None:
         """The open left gripper backs out along its approach axis from where it is, then goes home around the
         object, which hangs in the right hand now (its registered points are an obstacle there; the right hand,
         which holds it, may touch them). If the way home cannot be planned around it (the right wrist next to
-        the points counts as a collision too), the plain way is taken."""
+        the points counts as a collision too), the plain way is taken. Returns the failure of the way home (the
+        caller then leaves the open gripper where it stopped and checks the right hand's hold)."""
         from skills.kinematics.collision import AllowedContact
 
         ctx = self.context
@@ -207,10 +212,6 @@ class Handover(SkillBehaviour):
             actions.set_obstacles(kin, None)
         if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
             failure = actions.move_joints(ctx, home_left, cancel, "left arm home", fix_start_rad=0.2)
-        if failure is not None and failure.cause == "motion_plan_failed" and retreat is None:
-            # the open gripper is 15 cm back already: it may stay there; the right hand's hold is what counts
-            self.feedback_message = f"left arm stays retreated ({failure.message})"
-            return None
         if failure:
             if retreat is not None:
                 return Failed(failure.cause, f"{retreat.message}; then {failure.message}", failure.evidence)

@@ -92,9 +92,10 @@ def slip_decomposition(T_world_object_expected: np.ndarray, T_world_object: np.n
 
 
 def _motion(slip_deg: float, rot_deg: float, trans_m: float) -> float:
-    """How far a solution moves the object: slip / 30 deg + other turns / 10 deg + centimetres (a slip about
-    the closing axis is the likely motion: 30 deg of it weigh like 10 deg of any other turn, or 1 cm)."""
-    return slip_deg / 30.0 + rot_deg / 10.0 + trans_m / 0.01
+    """How far a solution moves the object: degrees / 10 plus centimetres (10 deg, of a slip about the closing
+    axis or any other turn, weigh like 1 cm): among near-equal fits the one that moves it least wins, so the
+    slip starts widen the search without making a turn more likely than before."""
+    return (slip_deg + rot_deg) / 10.0 + trans_m / 0.01
 
 
 def _wide_round(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, T_world_ee: np.ndarray,

@@ -110,6 +110,13 @@ def test_handover_infeasible_everywhere_fails_cleanly() -> None:
     assert log.count("sample") == 2 and "grasp" not in log
 
 
+def test_no_handover_around_the_held_grasp_puts_it_back_and_grasps_again() -> None:
+    tree, log, _, _ = build({"direct_plan": ["ik_failed"] * 2, "refine": ["handover_infeasible"]})
+    tick_to_end(tree)
+    assert tree.root.status == Status.SUCCESS
+    assert log.count("prepare") == 2 and log.count("grasp") == 2 and coverage()["ReplanOnMiss"] == 1
+
+
 def test_grasp_missed_reperceives_and_replans() -> None:
     tree, log, _, _ = build({"direct_plan": ["ik_failed", "ik_failed"], "grasp": ["grasp_missed"]})
     tick_to_end(tree)
