@@ -16,11 +16,12 @@ ARM_POSITION_GAIN = 0.3
 ARM_VELOCITY_GAIN = 1.0
 FINGER_FRICTION = 1.5
 FINGER_SPINNING_FRICTION = 0.01
-# The supportive gripper's flat pads resist turning about the line through the contacts; Bullet's point
-# contacts have no such torsional friction of their own (an object held by its sides crept 8 deg in 4 s
-# in the still gripper). With the object's 0.003 this stands for pads a few millimetres wide; the right
-# hand's thin fingers keep point-like contacts (its functional grasps were found and tested with them).
-SUPPORT_PAD_SPINNING_FRICTION = 1.5
+# Torsional friction of the supportive gripper's pads. Bullet's point contacts have almost none, and an object
+# held by its sides creeps about the line through the contacts (a bottle turned 8 deg in 4 s in the still
+# gripper). 1.5 stopped that (under 1 deg) but the gripper then missed the lying watering can in every
+# supportive grasp of five runs (the can no longer settles between the closing fingers), so it stays at the
+# fingers' value and the executive measures and handles the slip instead (skills/refine/in_hand.py).
+SUPPORT_PAD_SPINNING_FRICTION = 0.01
 
 
 def pose_matrix(position: tuple[float, ...] | np.ndarray, quat_xyzw: tuple[float, ...] | np.ndarray) -> np.ndarray:

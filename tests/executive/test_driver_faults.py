@@ -290,7 +290,8 @@ def test_object_fault_on_the_stand_in_is_answered_by_replanning(fault: str) -> N
     grasp = [f["cause"] for f in failures if f["stage"] == "grasp"]
     if fault == "grasp_slip" or grasp:
         assert grasp[:1] == ["grasp_missed"] and trial.coverage.get("ReplanOnMiss", 0) >= 1, (grasp, trial.coverage)
-        assert trial.result["stages"]["grasp"]["attempts"] >= 2
+        # re-perceived and planned again; the second attempt may end before its grasp with a typed cause
+        assert trial.result["stages"]["perceive"]["attempts"] >= 2, (trial.result["stages"], failures)
     else:  # the fingers caught the pushed object: the view pose looks at it (held, or gone: ReplanOnMiss)
         assert trial.result["stages"]["observe"]["attempts"] >= 1, (trial.result["stages"], failures)
         observed = [f["cause"] for f in failures if f["stage"] == "observe"]
