@@ -5,7 +5,7 @@
 
 - Skill faults replace a stage's work by the failure a real fault of that kind produces
   (``registration_diverged`` at ``register``, ``no_grasp`` at ``sample``, ``ik_unreachable`` at
-  ``plan_handover``); :meth:`FaultInjector.skill_fault` is asked once per run of a stage.
+  ``plan_handover``, ``handover_missed`` at ``handover``); :meth:`FaultInjector.skill_fault` is asked once per run of a stage.
 - Driver and stand-in faults act inside the driver process (drivers/faults.py): the executive passes
   them to the driver it starts (:meth:`FaultInjector.driver_specs`, :meth:`FaultInjector.sim_args`);
   ``@stage`` names their trigger point there.
@@ -31,6 +31,9 @@ SKILL_FAULTS: dict[str, tuple[str, str, str]] = {
     "registration_diverged": ("register", "registration_diverged", "injected: registration diverged"),
     "no_grasp": ("sample", "no_supportive_grasp", "injected: no antipodal grasp found"),
     "ik_unreachable": ("plan_handover", "handover_infeasible", "injected: no reachable handover pose"),
+    "handover_missed": ("handover", "functional_grasp_missed",
+                        "injected: the right hand closed beside the handle and backed off; the left hand still "
+                        "holds the object"),
 }
 
 

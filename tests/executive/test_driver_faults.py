@@ -33,6 +33,7 @@ EXPECTED: dict[str, tuple[str, str | None, str | None]] = {
     "registration_diverged": ("recovered", None, "Recapture"),
     "no_grasp": ("recovered", None, "MoreCameras"),
     "ik_unreachable": ("recovered", None, "MoreCameras"),
+    "handover_missed": ("recovered", None, "RetryHandover"),
     "motion_blocked": ("clean_failure", "motion_execution_failed", None),
     "driver_crash": ("clean_failure", "driver_lost", None),
     "driver_freeze": ("clean_failure", "driver_lost", None),
@@ -57,8 +58,8 @@ def _assert_answer(trial: TrialResult, verdict: str, cause: str | None, branch: 
         assert trial.coverage.get(branch, 0) >= 1, trial.coverage
 
 
-def test_every_fault_parses_and_unknown_names_list_all_twelve() -> None:
-    assert len(FAULTS) == 12 and set(DRIVER_FAULTS) < set(FAULTS)
+def test_every_fault_parses_and_unknown_names_list_all_thirteen() -> None:
+    assert len(FAULTS) == 13 and set(DRIVER_FAULTS) < set(FAULTS)
     for name, info in REGISTRY.items():
         spec = FaultSpec.parse(name)
         assert (spec.stage, spec.once, spec.where) == (info.stages[0], True, info.where)
