@@ -5,7 +5,8 @@
 
 - Skill faults replace a stage's work by the failure a real fault of that kind produces
   (``registration_diverged`` at ``register``, ``no_grasp`` at ``sample``, ``ik_unreachable`` at
-  ``plan_handover``, ``handover_missed`` at ``handover``); :meth:`FaultInjector.skill_fault` is asked once per run of a stage.
+  ``plan_handover``, ``handover_missed`` at ``handover``); :meth:`FaultInjector.skill_fault` is asked
+  once per run of a stage.
 - Driver and stand-in faults act inside the driver process (drivers/faults.py): the executive passes
   them to the driver it starts (:meth:`FaultInjector.driver_specs`, :meth:`FaultInjector.sim_args`);
   ``@stage`` names their trigger point there.
