@@ -136,13 +136,13 @@ class Handover(SkillBehaviour):
         if failure:
             return failure
         if moved:
-            return self._back_off(cancel, f_star, near, False, moved, {})
+            return self._back_off(cancel, f_star, near, near, False, moved, {})
         if not found:
             failure = self._still_held(inputs, frame)
             if failure:
                 # not where the plan has it: slipped out, or turned in the gripper (then the tree measures it
                 # again at the view pose and tries again)
-                return self._back_off(cancel, f_star, near, False, failure.message, failure.evidence)
+                return self._back_off(cancel, f_star, near, near, False, failure.message, failure.evidence)
         actions.record_estimate(ctx, "handover", f_star=f_star, T_right_pregrasp=f_star @ actions.translation(
                                     grasp.pregrasp_offset_m),
                                 T_world_ee_left=kin.model.fk(actions.measured_q(ctx), robot.frames["left_ee"]))
@@ -161,7 +161,7 @@ class Handover(SkillBehaviour):
             shot = ctx.client.capture(robot.camera.name)
             ctx.recorder.save_image("handover_closed", shot.rgb, shot.depth)
         if not hold.held:
-            return self._back_off(cancel, f_star, touch, True, f"right hand closed on nothing: {hold.reason}",
+            return self._back_off(cancel, f_star, touch, near, True, f"right hand closed on nothing: {hold.reason}",
                                   {"closure": hold.closure})
         # where the object sits in the right hand: the left hand's last estimate, seen from the right palm
         q_closed = actions.measured_q(ctx)
@@ -218,8 +218,8 @@ class Handover(SkillBehaviour):
             return failure
         return None
 
-    def _back_off(self, cancel: threading.Event, f_star: np.ndarray, allowed: Any, approached: bool, why: str,
-                  evidence: dict[str, Any]) -> Failed:
+    def _back_off(self, cancel: threading.Event, f_star: np.ndarray, allowed: Any, transit: Any, approached: bool,
+                  why: str, evidence: dict[str, Any]) -> Failed:
         """The functional grasp is not made here: the right hand opens, backs out to its pregrasp and goes home.
 
         Returns ``functional_grasp_missed`` while the left hand still holds the object (squeezed again: fingers
@@ -237,8 +237,11 @@ class Handover(SkillBehaviour):
                                           "right hand backs off", allowed=allowed)
             if failure is not None and failure.cause not in ("motion_execution_failed", "ik_failed"):
                 return Failed(failure.cause, f"{why}; backing off: {failure.message}", failure.evidence)
+        # on the way home the right arm keeps clear of the object in the left hand again (near f* it may touch)
+        kin = actions.kinematics(ctx)
+        kin.collision.set_held_object(*self._held)
         home_right = {j: robot.home[j] for j in robot.groups["right_arm"]}
-        failure = actions.move_joints(ctx, home_right, cancel, "right arm home", fix_start_rad=0.2)
+        failure = actions.move_joints(ctx, home_right, cancel, "right arm home", allowed=transit, fix_start_rad=0.2)
         if failure is not None:
             return Failed(failure.cause, f"{why}; then {failure.message}", failure.evidence)
         open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
