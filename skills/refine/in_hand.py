@@ -104,7 +104,7 @@ def _wide_round(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, T_
     wide = replace(params, start_rotation_deg=params.wide_start_rotation_deg,
                    max_rotation_deg=params.wide_max_rotation_deg,
                    min_fitness=max(params.min_fitness, params.wide_min_fitness),
-                   wide_max_rotation_deg=0.0, slip_start_deg=())
+                   wide_max_rotation_deg=0.0, slip_start_deg=(), max_slip_deg=0.0)  # one bound on any turn
     second = refine_in_hand(depth, K, T_world_camera, T_world_ee, T_exp, mesh_object, wide)
     return replace(second, seconds={"in_hand_pose_correction": time.perf_counter() - t0},
                    reason=f"{second.reason} (wide search after {why})")

@@ -34,7 +34,8 @@ class InHandParams:
         max_slip_deg: the largest turn about the closing axis accepted (0: none beyond max_rotation_deg).
         wide_start_rotation_deg, wide_max_rotation_deg, wide_min_fitness: when every solution moved the object
             too far (the supportive grasp tipped it over), a second round starts turned by +- the first about
-            each object axis and accepts turns up to the second, with at least the third fitness
+            each object axis and accepts turns up to the second (a slip counted like any turn), with at least
+            the third fitness
             (wide_max_rotation_deg <= max_rotation_deg: no second round).
         inlier_m: inlier distance for fitness and RMSE.
         free_space_margin_m: margin of the free-space test that breaks ties between solutions.
