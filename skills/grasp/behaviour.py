@@ -48,6 +48,14 @@ class Prepare(SkillBehaviour):
         actions.set_obstacles(kin, None)
         home = {j: robot.home[j] for j in (*robot.groups["left_arm"], *robot.groups["right_arm"])}
         failure = actions.move_joints(ctx, home, cancel, "arms home")
+        if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
+            # the arms may end an attempt entangled (a handover that failed half-way): one arm after the other,
+            # each allowed to step out of a start in collision first
+            for group in ("right_arm", "left_arm"):
+                one = {j: robot.home[j] for j in robot.groups[group]}
+                failure = actions.move_joints(ctx, one, cancel, f"{group.replace('_', ' ')} home", fix_start_rad=0.2)
+                if failure is not None:
+                    break
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         return failure or Done(feedback="arms home, hands open")
 
