@@ -3,7 +3,7 @@ tick_hz: 20.0                 # tick rate of the tree [Hz]
 timeout_s: 900.0              # wall-clock bound of one run [s]
 workers: 2                    # worker threads for the skills' heavy work
 attempts:                     # bounded retries: the tree always ends
-  replan: 2                   # re-perceive and re-plan after grasp_missed / object_dropped
+  replan: 2                   # re-perceive and re-plan after grasp_missed / object_dropped / handover_infeasible from refine
   perceive: 3                 # re-capture after perception failures / registration_diverged
   planning: 2                 # re-sample with more virtual cameras after no_supportive_grasp / handover_infeasible
   view: 3                     # other view poses after refinement_failed
