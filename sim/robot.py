@@ -15,13 +15,13 @@ from skills.kinematics.robot_config import RobotConfig
 ARM_POSITION_GAIN = 0.3
 ARM_VELOCITY_GAIN = 1.0
 FINGER_FRICTION = 1.5
+# Torsional friction of every finger, the supportive gripper's pads included. Bullet's point contacts have
+# almost none, and an object held by its sides creeps about the line through the contacts (a bottle turned
+# 8 deg in 4 s in the still gripper). 1.5 on the supportive pads stopped that (under 1 deg) but the gripper
+# then missed the lying watering can in every supportive grasp of five runs (the can no longer settles
+# between the closing fingers), so they keep this value and the executive measures and handles the slip
+# instead (skills/refine/in_hand.py).
 FINGER_SPINNING_FRICTION = 0.01
-# Torsional friction of the supportive gripper's pads. Bullet's point contacts have almost none, and an object
-# held by its sides creeps about the line through the contacts (a bottle turned 8 deg in 4 s in the still
-# gripper). 1.5 stopped that (under 1 deg) but the gripper then missed the lying watering can in every
-# supportive grasp of five runs (the can no longer settles between the closing fingers), so it stays at the
-# fingers' value and the executive measures and handles the slip instead (skills/refine/in_hand.py).
-SUPPORT_PAD_SPINNING_FRICTION = 0.01
 
 
 def pose_matrix(position: tuple[float, ...] | np.ndarray, quat_xyzw: tuple[float, ...] | np.ndarray) -> np.ndarray:
@@ -69,9 +69,9 @@ class SimRobot:
                 continue
             if "finger" in name or "thumb" in name or "index" in name or "middle" in name \
                     or "ring" in name or "little" in name or "palm" in name:
-                spin = SUPPORT_PAD_SPINNING_FRICTION if name.startswith("left_") else FINGER_SPINNING_FRICTION
-                pb.changeDynamics(self.body, idx, lateralFriction=FINGER_FRICTION, spinningFriction=spin,
-                                  rollingFriction=0.0001, frictionAnchor=True, physicsClientId=self.client)
+                pb.changeDynamics(self.body, idx, lateralFriction=FINGER_FRICTION,
+                                  spinningFriction=FINGER_SPINNING_FRICTION, rollingFriction=0.0001,
+                                  frictionAnchor=True, physicsClientId=self.client)
 
     def _disable_default_motors(self) -> None:
         for idx in range(pb.getNumJoints(self.body, physicsClientId=self.client)):

@@ -63,7 +63,7 @@ def prepare_scene(sim: Any, category: Any, folder: str, yaw_deg: float, seed: in
     """Render the scene and run perception + registration; None when either fails."""
     from skills.perceive.geometric import perceive_geometric
     from skills.perceive.params import params_for_category
-    from skills.register.calibration import register_category
+    from skills.register.calibration import load_calibration, register_category
     from skills.register.params import ScaledRigidParams
 
     sim.reset_scene({"category": category.name, "instance": folder, "yaw_deg": yaw_deg, "seed": seed})
@@ -74,7 +74,8 @@ def prepare_scene(sim: Any, category: Any, folder: str, yaw_deg: float, seed: in
     obs = perceive_geometric(frame.depth, frame.K, frame.T_world_camera, mesh, params)
     if not obs.found:
         return None
-    reg = register_category(obs, category, mesh, ScaledRigidParams(seed=seed))
+    reg = register_category(obs, category, mesh, canonical.functional_point, ScaledRigidParams(seed=seed),
+                            load_calibration(category.folder))
     return {"observation": obs, "registration": reg} if reg.found else None
 
 

@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     from skills.objects.instance import load_instance
     from skills.perceive.geometric import perceive_geometric
     from skills.perceive.params import params_for_category
-    from skills.register.calibration import register_category
+    from skills.register.calibration import load_calibration, register_category
     from skills.register.metrics import chamfer_m
     from skills.register.params import ScaledRigidParams
 
@@ -81,7 +81,8 @@ def run(args: argparse.Namespace) -> int:
             _write(args.json, result)
             sys.stderr.write(f"regrasp register: {obs.cause}: {obs.reason}\n")
             return 1
-        reg = register_category(obs, category, canonical_mesh, ScaledRigidParams(seed=args.seed))  # as the leaf does
+        reg = register_category(obs, category, canonical_mesh, canonical.functional_point,  # as the leaf does
+                                ScaledRigidParams(seed=args.seed), load_calibration(category.folder))
         components.update(reg.seconds)
         result["seconds"] = sum(components.values())
         result["components"] = components

@@ -46,8 +46,8 @@ class HandoverLeafParams:
     remeasure_max_deg: float = 25.0
     remeasure_max_m: float = 0.04
     remeasure_min_m: float = 0.003
-    moved_deg: float = 12.0
-    moved_m: float = 0.03
+    moved_deg: float = 25.0
+    moved_m: float = 0.05
     seen_tol_m: float = 0.025
 
     def __post_init__(self) -> None:
@@ -201,10 +201,11 @@ class Handover(SkillBehaviour):
         if retreat is not None and retreat.cause not in ("motion_execution_failed", "ik_failed"):
             return retreat
         home_left = {j: robot.home[j] for j in robot.groups["left_arm"]}
-        centre = T_world_object[:3, :3] @ reg.mesh_in_object_frame().vertices.mean(axis=0) + T_world_object[:3, 3]
+        points = actions.transform_points(T_world_object, reg.mesh_in_object_frame().vertices)
+        centre = points.mean(axis=0)
         c = (float(centre[0]), float(centre[1]), float(centre[2]))
         holder = (AllowedContact("right_hand", c, 0.3),)
-        actions.set_obstacles(kin, actions.transform_points(T_world_object, reg.mesh_in_object_frame().vertices))
+        actions.set_obstacles(kin, points)
         try:
             failure = actions.move_joints(ctx, home_left, cancel, "left arm home around the object", allowed=holder,
                                           fix_start_rad=0.2)
@@ -226,8 +227,6 @@ class Handover(SkillBehaviour):
         that stop short hold it; the tree measures it again at a view pose and hands it over again),
         ``object_dropped`` when the left hand closes on nothing, or the failure of the right arm's moves.
         """
-        from skills.grasp.inhand import fingers_hold
-
         ctx = self.context
         assert ctx is not None
         robot, grasp = ctx.robot, ctx.category.grasp

@@ -10,11 +10,9 @@ from __future__ import annotations
 import threading
 from typing import Any
 
-import numpy as np
-
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.register.calibration import FunctionalCalibration, load_calibration, register_category
+from skills.register.calibration import load_calibration, register_category
 from skills.register.params import ScaledRigidParams
 
 
@@ -30,8 +28,8 @@ class Register(SkillBehaviour):
         assert self.context is not None
         canonical = self.context.category.canonical()
         self._canonical_mesh = canonical.load_mesh()
-        calibration = load_calibration(self.context.category.folder)
-        self._calibration = calibration or FunctionalCalibration(np.zeros(3), np.zeros((3, 3)))
+        self._functional_point = canonical.functional_point
+        self._calibration = load_calibration(self.context.category.folder)
 
     def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
         assert self.context is not None
@@ -40,7 +38,8 @@ class Register(SkillBehaviour):
                                                 seed=int(self.context.rng.integers(1 << 30)))
         # tries perception's pose hypotheses (it corrects 180 deg flips) and keeps the best fit; the category's
         # calibration then moves the functional point (skills/register/calibration.py)
-        reg = register_category(obs, self.context.category, self._canonical_mesh, params, self._calibration)
+        reg = register_category(obs, self.context.category, self._canonical_mesh, self._functional_point, params,
+                                self._calibration)
         components = {k: float(v) for k, v in reg.seconds.items()}
         if not reg.found:
             return Failed(reg.cause or "registration_diverged", reg.reason,

@@ -84,21 +84,20 @@ def load_calibration(category_folder: str | Path) -> FunctionalCalibration | Non
     return FunctionalCalibration(offset, gain)
 
 
-def register_category(observation: Any, category: Any, canonical_mesh: Any, params: ScaledRigidParams,
-                      calibration: FunctionalCalibration | None = None) -> Registration:
+def register_category(observation: Any, category: Any, canonical_mesh: Any, functional_point_object: np.ndarray,
+                      params: ScaledRigidParams, calibration: FunctionalCalibration | None) -> Registration:
     """The scaled rigid registration of a perception result with the category's calibration applied: what the
     ``Register`` leaf, ``regrasp register`` and the planning benchmark all use.
 
     Args:
         observation: the ObjectObservation to register.
-        category: the CategoryConfig (canonical functional point, functional grasp, folder).
-        canonical_mesh: its canonical mesh (loaded once by the caller).
+        category: the CategoryConfig (its functional grasp).
+        canonical_mesh, functional_point_object: the canonical mesh and functional point (loaded once by the
+            caller: ``category.canonical()`` reads the mesh from disk).
         params: scaled rigid fit settings.
-        calibration: the category's calibration; None reads it from the category folder.
+        calibration: the category's calibration (:func:`load_calibration`); None leaves the fit as it is.
     """
     from skills.register.scaled_rigid import register_observation
 
-    reg = register_observation(observation, canonical_mesh, category.T_object_palm(),
-                               category.canonical().functional_point, params)
-    calibration = calibration if calibration is not None else load_calibration(category.folder)
+    reg = register_observation(observation, canonical_mesh, category.T_object_palm(), functional_point_object, params)
     return calibration.apply(reg) if calibration is not None else reg
