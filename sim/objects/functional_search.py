@@ -84,6 +84,12 @@ class Bench:
     def close(self) -> None:
         self.backend.close()
 
+    def within_limits(self, cand: Candidate) -> Candidate:
+        """``cand`` with its finger targets clipped to the URDF limits (the driver rejects targets beyond them)."""
+        cols = [self.robot.index_of(n) for n in self.cat.grasp.joints]
+        closed = np.clip(np.asarray(cand.closed), self.robot.lower[cols], self.robot.upper[cols])
+        return Candidate(cand.yaw_deg, cand.roll_deg, cand.offset_m, tuple(round(float(v), 3) for v in closed))
+
     def _place(self, inst: Instance) -> tuple[np.ndarray, int]:
         T_wo = _T(np.asarray(OBJECT_XYZ[self.cat.name]))
         obj = self.backend.place_object(inst, T_wo)
@@ -185,6 +191,22 @@ def sample_candidate(category: str, base: Candidate, rng: np.random.Generator) -
                      tuple(round(float(v), 3) for v in closed))
 
 
+def sample_local(base: Candidate, rng: np.random.Generator, offset_m: float, angle_deg: float,
+                 finger_rad: float) -> Candidate:
+    """A candidate near ``base``: offsets +-offset_m, yaw and roll +-angle_deg, finger targets +-finger_rad."""
+    off = np.asarray(base.offset_m) + rng.uniform(-offset_m, offset_m, 3)
+    closed = np.clip(np.asarray(base.closed) + rng.uniform(-finger_rad, finger_rad, len(base.closed)), 0.0, 1.58)
+    return Candidate(round(float(base.yaw_deg + rng.uniform(-angle_deg, angle_deg)), 2),
+                     round(float(base.roll_deg + rng.uniform(-angle_deg, angle_deg)), 2),
+                     (round(float(off[0]), 4), round(float(off[1]), 4), round(float(off[2]), 4)),
+                     tuple(round(float(v), 3) for v in closed))
+
+
+def judged_mm(category: str, outcome: dict[str, float | bool]) -> float:
+    """The distance the functional verdict is judged by (DESIGN.md §4): index tip (spray) or palm (can) [mm]."""
+    return float(outcome["tip_mm"] if category == "spray_bottle" else outcome["palm_mm"])
+
+
 def perturbations(rng: np.random.Generator, n: int) -> list[np.ndarray]:
     """Palm-pose errors: +-4 mm along and +-4 deg about each axis (uniform)."""
     out = []
@@ -213,6 +235,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--holder-force-n", type=float, default=30.0)
     ap.add_argument("--keep", type=int, default=5, help="candidates re-run under perturbations")
     ap.add_argument("--perturbations", type=int, default=10)
+    ap.add_argument("--local", action="store_true",
+                    help="sample around the committed grasp (offsets +-8 mm, yaw/roll +-8 deg, fingers +-0.2 rad) "
+                         "and rank the candidates functional on every instance by their worst judged distance "
+                         "(index tip or palm to the functional point) instead of by clearance")
     ap.add_argument("--check-held-out", action="store_true",
                     help="only run the committed grasp, placed exactly, on the held-out instances and print the "
                          "stand-in's verdicts (an evaluation: the search never sees them)")
@@ -237,7 +263,12 @@ def main(argv: list[str] | None = None) -> int:
     found: list[tuple[int, float, Candidate]] = []
     try:
         for k in range(args.trials):
-            cand = base if k == 0 else sample_candidate(args.category, base, rng)
+            if k == 0:
+                cand = base
+            elif args.local:
+                cand = bench.within_limits(sample_local(base, rng, 0.008, 8.0, 0.2))
+            else:
+                cand = bench.within_limits(sample_candidate(args.category, base, rng))
             gap = min(bench.clearance(i, cand) for i in (canonical, *picks))
             if gap < bench.clearance_m:
                 continue
@@ -253,13 +284,17 @@ def main(argv: list[str] | None = None) -> int:
                     "palm_mm": [round(float(o["palm_mm"]), 1) for o in outcomes], **asdict(cand)}
             print(json.dumps(line), flush=True)
             if n_ok:
-                found.append((n_ok, -gap, cand))
+                worst = max(judged_mm(args.category, o) for o in outcomes)
+                found.append((n_ok, worst if args.local else -gap, cand, gap, worst))
         found.sort(key=lambda t: (-t[0], t[1]))
-        for n_ok, neg_gap, cand in found[: args.keep]:
-            kept = sum(bool(bench.trial(canonical, cand, P)["functional"])
-                       for P in perturbations(np.random.default_rng(args.seed + 1), args.perturbations))
+        for n_ok, _, cand, gap, worst in found[: args.keep]:
+            runs = [bench.trial(canonical, cand, P)
+                    for P in perturbations(np.random.default_rng(args.seed + 1), args.perturbations)]
+            kept = sum(bool(r["functional"]) for r in runs)
             print(json.dumps({"candidate": asdict(cand), "instances_functional": n_ok,
-                              "clearance_mm": round(-1000 * neg_gap, 1),
+                              "clearance_mm": round(1000 * gap, 1), "worst_judged_mm": round(worst, 1),
+                              "perturbed_judged_mm_median": round(float(np.median(
+                                  [judged_mm(args.category, r) for r in runs])), 1),
                               "perturbations_functional": kept, "of": args.perturbations}), flush=True)
     finally:
         bench.close()
