@@ -5,7 +5,8 @@
 
 - Skill faults replace a stage's work by the failure a real fault of that kind produces
   (``registration_diverged`` at ``register``, ``no_grasp`` at ``sample``, ``ik_unreachable`` at
-  ``plan_handover``, ``handover_missed`` at ``handover``); :meth:`FaultInjector.skill_fault` is asked
+  ``plan_handover``, ``handover_missed`` at ``handover``, ``turned_in_hand`` at ``refine``: the object is
+  put back on the table and grasped again); :meth:`FaultInjector.skill_fault` is asked
   once per run of a stage.
 - Driver and stand-in faults act inside the driver process (drivers/faults.py): the executive passes
   them to the driver it starts (:meth:`FaultInjector.driver_specs`, :meth:`FaultInjector.sim_args`);
@@ -35,6 +36,9 @@ SKILL_FAULTS: dict[str, tuple[str, str, str]] = {
     "handover_missed": ("handover", "functional_grasp_missed",
                         "injected: the right hand closed beside the handle and backed off; the left hand still "
                         "holds the object"),
+    "turned_in_hand": ("refine", "handover_infeasible",
+                       "injected: the object turned in the left gripper so far that no handover is left around the "
+                       "held grasp"),
 }
 
 

@@ -20,6 +20,8 @@ from skills.grasp.inhand import MIN_SEEN, fingers_hold
 LIFT_M = 0.12
 LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
 DIRECT_SEEN_TOL_M = 0.03  # the object moves in the right hand as it closes on it on the table
+PUT_DOWN_CLEARANCE_M = 0.02  # a held object is let go with its lowest point this far above the table
+PUT_DOWN_IK_TRIES = 8  # IK attempts (the current arm, then random references) for a collision-free put-down
 
 
 def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndarray:
@@ -31,11 +33,18 @@ def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndar
 class Prepare(SkillBehaviour):
     """Open the hands and bring both arms home (the start of every attempt).
 
-    A retry can start with the object still in the left gripper (a failed handover): the right hand
-    opens first, the arms go home, and only then the left hand opens, over the table's edge rather
-    than from the handover pose."""
+    A retry can start with the object still in the left gripper (a failed handover, or a handover found
+    infeasible after the in-hand correction): the right hand opens and its arm goes home first, then the left
+    hand puts the object back on the table where the supportive grasp took it (:mod:`skills.grasp.place`),
+    opens and lifts away; then both arms go home. Where that cannot be planned, the arms go home and the left
+    hand opens there, over the table's edge (the object may fall off the table)."""
 
     STAGE = "prepare"
+    READS = (keys.EXECUTED_GRASP, keys.REGISTRATION)
+
+    def gather(self) -> dict[str, Any]:
+        # nothing was grasped before the first attempt
+        return {key: self.bb.get(key) if self.bb.exists(key) else None for key in self.READS}
 
     def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
         ctx = self.context
@@ -46,6 +55,13 @@ class Prepare(SkillBehaviour):
         kin = actions.kinematics(ctx)
         kin.collision.set_held_object(None)
         actions.set_obstacles(kin, None)
+        note = ""
+        if self._holding(inputs):
+            placed = self._put_down(inputs, cancel, kin)
+            if placed is not None and cancel.is_set():
+                return placed
+            note = "; the object put back on the table" if placed is None else \
+                f"; could not put the object down ({placed.message}): the left hand opens at home"
         home = {j: robot.home[j] for j in (*robot.groups["left_arm"], *robot.groups["right_arm"])}
         failure = actions.move_joints(ctx, home, cancel, "arms home")
         if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
@@ -57,7 +73,80 @@ class Prepare(SkillBehaviour):
                 if failure is not None:
                     break
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
-        return failure or Done(feedback="arms home, hands open")
+        return failure or Done(feedback="arms home, hands open" + note)
+
+    def _holding(self, inputs: dict[str, Any]) -> bool:
+        """The left fingers stop short of closed and the last attempt left an estimate of what they hold."""
+        ctx = self.context
+        assert ctx is not None
+        executed, reg = inputs[keys.EXECUTED_GRASP], inputs[keys.REGISTRATION]
+        if not executed or reg is None or "T_world_grasp" not in executed:
+            return False
+        robot = ctx.robot
+        left = fingers_hold(actions.measured_q(ctx), robot.hand_preset("left", "open"),
+                            robot.hand_preset("left", "closed"))
+        return left.held
+
+    def _put_down(self, inputs: dict[str, Any], cancel: threading.Event, kin: Any) -> Failed | None:
+        """Right arm home, the left hand to above where it picked the object, down, open, up."""
+        from skills.grasp.place import put_down_pose
+
+        ctx = self.context
+        assert ctx is not None
+        robot = ctx.robot
+        executed, reg = inputs[keys.EXECUTED_GRASP], inputs[keys.REGISTRATION]
+        home_right = {j: robot.home[j] for j in robot.groups["right_arm"]}
+        failure = actions.move_joints(ctx, home_right, cancel, "right arm home", fix_start_rad=0.2)
+        if failure is not None:
+            return failure
+        T_put = put_down_pose(np.asarray(executed["T_world_grasp"]), np.asarray(executed["T_ee_object"]),
+                              np.asarray(reg.mesh_in_object_frame().vertices), robot.table.top_z, PUT_DOWN_CLEARANCE_M)
+        T_above = translated(T_put, (0.0, 0.0, LIFT_M))
+        # the held object must not drag over the table on the way
+        centres, radii = actions.object_spheres(reg)
+        T_ee_object = np.asarray(executed["T_ee_object"])
+        kin.collision.set_held_object(radii, centres @ T_ee_object[:3, :3].T + T_ee_object[:3, 3])
+        try:
+            q_above = self._free_ik(kin, T_above)
+            if q_above is None:
+                return Failed("ik_failed", f"above the put-down pose: no collision-free IK solution in "
+                              f"{PUT_DOWN_IK_TRIES} tries")
+            failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", q_above), cancel,
+                                          "left arm above the put-down pose", fix_start_rad=0.2,
+                                          speed=ctx.tree.skill_params("handover", _carry_params()).carry_speed)
+        finally:
+            kin.collision.set_held_object(None)
+        failure = failure or actions.move_linear(ctx, "left", T_put, cancel, "left hand down to the table")
+        if failure is not None:
+            return failure
+        actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
+        # the object is down: a gripper that cannot back up straight is taken home by the planner
+        actions.move_linear(ctx, "left", T_above, cancel, "left hand up from the table")
+        return None
+
+
+    def _free_ik(self, kin: Any, T_world_ee: np.ndarray) -> np.ndarray | None:
+        """A collision-free left-arm solution for ``T_world_ee``: the one nearest the current arm first, then from
+        random references."""
+        ctx = self.context
+        assert ctx is not None
+        q = actions.measured_q(ctx)
+        q_full = kin.model.full_q(q)
+        idx = kin.model.group_indices("left")
+        rng = np.random.default_rng(int(ctx.rng.integers(1 << 30)))
+        for k in range(PUT_DOWN_IK_TRIES):
+            q_ref = np.array([q[j] for j in ctx.robot.groups["left_arm"]]) if k == 0 else \
+                rng.uniform(kin.model.lower[idx], kin.model.upper[idx])
+            r = kin.model.ik("left", T_world_ee, q_ref=q_ref, q_full=q_full)
+            if r.found and kin.collision.is_free(kin.model.with_arm(q_full, "left", r.q)):
+                return np.asarray(r.q)
+        return None
+
+
+def _carry_params() -> Any:
+    from skills.handover.behaviour import HandoverLeafParams
+
+    return HandoverLeafParams
 
 
 class SupportiveGrasp(SkillBehaviour):
@@ -120,7 +209,8 @@ class SupportiveGrasp(SkillBehaviour):
                 return Failed("grasp_missed", f"the camera sees through where the object should hang "
                               f"({seen.describe()})", {"points": n_seen, "seen_through": seen.seen_through})
         actions.record_estimate(ctx, "grasp", T_world_grasp=grasp.T_world_grasp, T_ee_object=T_ee_object)
-        executed = {"T_ee_object": T_ee_object, "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
+        executed = {"T_ee_object": T_ee_object, "T_world_grasp": grasp.T_world_grasp,
+                    "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
                     "points_seen": n_seen, "closure": hold.closure, "radius_m": actions.object_box(reg)[1]}
         return Done({keys.EXECUTED_GRASP: executed},
                     feedback=f"holding (closure {hold.closure:.2f}, {n_seen} points seen)")

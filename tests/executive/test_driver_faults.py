@@ -34,6 +34,7 @@ EXPECTED: dict[str, tuple[str, str | None, str | None]] = {
     "no_grasp": ("recovered", None, "MoreCameras"),
     "ik_unreachable": ("recovered", None, "MoreCameras"),
     "handover_missed": ("recovered", None, "RetryHandover"),
+    "turned_in_hand": ("recovered", None, "ReplanOnMiss"),
     "motion_blocked": ("clean_failure", "motion_execution_failed", None),
     "driver_crash": ("clean_failure", "driver_lost", None),
     "driver_freeze": ("clean_failure", "driver_lost", None),
@@ -58,8 +59,8 @@ def _assert_answer(trial: TrialResult, verdict: str, cause: str | None, branch: 
         assert trial.coverage.get(branch, 0) >= 1, trial.coverage
 
 
-def test_every_fault_parses_and_unknown_names_list_all_thirteen() -> None:
-    assert len(FAULTS) == 13 and set(DRIVER_FAULTS) < set(FAULTS)
+def test_every_fault_parses_and_unknown_names_list_all_fourteen() -> None:
+    assert len(FAULTS) == 14 and set(DRIVER_FAULTS) < set(FAULTS)
     for name, info in REGISTRY.items():
         spec = FaultSpec.parse(name)
         assert (spec.stage, spec.once, spec.where) == (info.stages[0], True, info.where)

@@ -15,8 +15,8 @@ def test_specs_parse_and_unknown_names_list_the_valid_ones() -> None:
     spec = FaultSpec.parse("no_grasp@sample:0.5")
     assert (spec.name, spec.stage, spec.probability, spec.once) == ("no_grasp", "sample", 0.5, False)
     with pytest.raises(InvalidInput, match="valid faults: registration_diverged, no_grasp, ik_unreachable, "
-                       "handover_missed, camera_dropout, object_displaced_on_grasp, grasp_slip, motion_blocked, "
-                       "driver_crash, driver_freeze, estop, slow_driver, malformed_reply$"):
+                       "handover_missed, turned_in_hand, camera_dropout, object_displaced_on_grasp, grasp_slip, "
+                       "motion_blocked, driver_crash, driver_freeze, estop, slow_driver, malformed_reply$"):
         FaultSpec.parse("meteor")
     with pytest.raises(InvalidInput):
         FaultSpec.parse("no_grasp:2")

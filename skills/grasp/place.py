@@ -1,0 +1,38 @@
+"""Where the supportive gripper puts a held object back on the table (before a new attempt).
+
+The object goes back the way it came: the gripper takes the pose of the supportive grasp that picked it, so an
+object that did not move in the gripper lies as it lay; the height is set from the object's current estimate in
+the gripper so that its lowest point stops ``clearance_m`` above the table (an object that turned in the gripper
+is not pressed into the table; it drops the rest).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from skills.errors import InvalidInput
+
+
+def put_down_pose(T_world_grasp: np.ndarray, T_ee_object: np.ndarray, vertices_object: np.ndarray,
+                  table_top_z: float, clearance_m: float) -> np.ndarray:
+    """The gripper pose (4, 4) that puts the held object down.
+
+    Args:
+        T_world_grasp: (4, 4) the supportive grasp's gripper pose when it picked the object (``left_ee``).
+        T_ee_object: (4, 4) the object in the gripper (the latest estimate).
+        vertices_object: (N, 3) the registered mesh in the object frame [m].
+        table_top_z: height of the table's surface [m].
+        clearance_m: the object's lowest point ends this far above it [m].
+    """
+    T_world_grasp = np.asarray(T_world_grasp, dtype=float)
+    T_ee_object = np.asarray(T_ee_object, dtype=float)
+    v = np.asarray(vertices_object, dtype=float)
+    if T_world_grasp.shape != (4, 4) or T_ee_object.shape != (4, 4) or v.ndim != 2 or v.shape[1] != 3 or not len(v):
+        raise InvalidInput("put_down_pose: need two (4, 4) poses and (N, 3) vertices")
+    if not clearance_m >= 0.0:
+        raise InvalidInput(f"put_down_pose: clearance_m must be >= 0, got {clearance_m}")
+    T_world_object = T_world_grasp @ T_ee_object
+    lowest = float((v @ T_world_object[:3, :3].T + T_world_object[:3, 3])[:, 2].min())
+    T = T_world_grasp.copy()
+    T[2, 3] += table_top_z + clearance_m - lowest
+    return T
