@@ -3,7 +3,9 @@
 Retry and fallback branches are chosen by failure cause (DESIGN.md §6)::
 
     Guard "DriverGuard"                          driver_lost / estop -> halt, FAILURE
-    └─ RetryOnCause "ReplanOnMiss"                grasp_missed, object_dropped, handover_infeasible from refine
+    └─ RetryOnCause "ReplanOnMiss"                grasp_missed, object_dropped, handover_infeasible from refine,
+       │                                          functional_grasp_missed (RetryHandover gave up): the
+       │                                          object is put back on the table, grasped again
        └─ Sequence "Attempt"
           ├─ prepare                              arms home, hands open
           ├─ RetryOnCause "Recapture"             perception_no_object, perception_low_confidence,
@@ -44,8 +46,9 @@ STAGES = ("prepare", "capture", "perceive", "register", "direct_plan", "direct_e
 PERCEPTION_CAUSES = ("perception_no_object", "perception_low_confidence", "registration_diverged")
 PLANNING_CAUSES = ("no_supportive_grasp", "handover_infeasible")
 # handover_infeasible@refine: the object turned in the left gripper so far that no handover is left around
-# the held grasp: put it back (Prepare) and grasp it again
-REPLAN_CAUSES = ("grasp_missed", "object_dropped", "handover_infeasible@refine")
+# the held grasp; functional_grasp_missed once RetryHandover gave up (it kept turning on the way): put it back
+# (Prepare) and grasp it again
+REPLAN_CAUSES = ("grasp_missed", "object_dropped", "handover_infeasible@refine", "functional_grasp_missed")
 VIEW_CAUSES = ("refinement_failed",)
 HANDOVER_CAUSES = ("functional_grasp_missed", "motion_plan_failed")
 

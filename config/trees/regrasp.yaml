@@ -4,6 +4,7 @@ timeout_s: 900.0              # wall-clock bound of one run [s]
 workers: 2                    # worker threads for the skills' heavy work
 attempts:                     # bounded retries: the tree always ends
   replan: 2                   # re-perceive and re-plan after grasp_missed / object_dropped / handover_infeasible from refine
+                              # / functional_grasp_missed once RetryHandover gave up (the object is put back first)
   perceive: 3                 # re-capture after perception failures / registration_diverged
   planning: 2                 # re-sample with more virtual cameras after no_supportive_grasp / handover_infeasible
   view: 3                     # other view poses after refinement_failed

@@ -154,12 +154,22 @@ def test_motion_plan_failed_on_the_way_to_the_handover_tries_again_from_the_view
     assert log == HANDOVER_PATH + ["observe", "refine", "handover"]
 
 
-def test_functional_grasp_missed_every_time_ends_after_bounded_attempts() -> None:
-    cfg = TreeConfig(attempts=Attempts(handover=2))
-    tree, log, _, _ = build({"direct_plan": ["ik_failed"], "handover": ["functional_grasp_missed"] * 5}, cfg)
+def test_functional_grasp_missed_every_time_puts_it_back_then_ends_after_bounded_attempts() -> None:
+    cfg = TreeConfig(attempts=Attempts(handover=2, replan=2))
+    tree, log, _, _ = build({"direct_plan": ["ik_failed"] * 2, "handover": ["functional_grasp_missed"] * 9}, cfg)
     tick_to_end(tree)
     assert tree.root.status == Status.FAILURE and failure().cause == "functional_grasp_missed"
-    assert log.count("handover") == 2 and log.count("observe") == 2 and log.count("prepare") == 1
+    # two handovers from one grasp, then the object goes back (prepare) and is grasped again: twice
+    assert log.count("handover") == 4 and log.count("observe") == 4 and log.count("grasp") == 2
+    assert log.count("prepare") == 2 and coverage()["ReplanOnMiss"] == 1
+
+
+def test_handover_that_gives_up_once_succeeds_after_a_new_grasp() -> None:
+    cfg = TreeConfig(attempts=Attempts(handover=2, replan=2))
+    tree, log, _, _ = build({"direct_plan": ["ik_failed"] * 2, "handover": ["functional_grasp_missed"] * 2}, cfg)
+    tick_to_end(tree)
+    assert tree.root.status == Status.SUCCESS
+    assert log.count("prepare") == 2 and log[-1] == "handover" and log.count("grasp") == 2
 
 
 def test_guard_halts_running_leaf_on_driver_loss() -> None:
