@@ -21,6 +21,7 @@ LIFT_M = 0.12
 LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
 DIRECT_SEEN_TOL_M = 0.03  # the object moves in the right hand as it closes on it on the table
 PUT_DOWN_CLEARANCE_M = 0.02  # a held object is let go with its lowest point this far above the table
+MIN_HOLD_CLOSURE = 0.2  # the left fingers got this far toward closed (open: 0): they hold what stopped them
 PUT_DOWN_IK_TRIES = 8  # IK attempts (the current arm, then random references) for a collision-free put-down
 
 
@@ -85,7 +86,8 @@ class Prepare(SkillBehaviour):
         robot = ctx.robot
         left = fingers_hold(actions.measured_q(ctx), robot.hand_preset("left", "open"),
                             robot.hand_preset("left", "closed"))
-        return left.held
+        # an open hand's fingers are "short" of closed too: holding means closed on something
+        return left.held and left.closure >= MIN_HOLD_CLOSURE
 
     def _put_down(self, inputs: dict[str, Any], cancel: threading.Event, kin: Any) -> Failed | None:
         """Right arm home, the left hand to above where it picked the object, down, open, up."""
