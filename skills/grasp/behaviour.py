@@ -21,7 +21,7 @@ LIFT_M = 0.12
 LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
 DIRECT_SEEN_TOL_M = 0.03  # the object moves in the right hand as it closes on it on the table
 PUT_DOWN_CLEARANCE_M = 0.02  # a held object is let go with its lowest point this far above the table
-MIN_HOLD_CLOSURE = 0.2  # the left fingers got this far toward closed (open: 0): they hold what stopped them
+MIN_HOLD_CLOSURE = 0.3  # the left proximal joints got this far toward closed (open: 0): they hold what stopped them
 PUT_DOWN_IK_TRIES = 8  # IK attempts (the current arm, then random references) for a collision-free put-down
 
 
@@ -84,10 +84,16 @@ class Prepare(SkillBehaviour):
         if not executed or reg is None or "T_world_grasp" not in executed:
             return False
         robot = ctx.robot
-        left = fingers_hold(actions.measured_q(ctx), robot.hand_preset("left", "open"),
-                            robot.hand_preset("left", "closed"))
-        # an open hand's fingers are "short" of closed too: holding means closed on something
-        return left.held and left.closure >= MIN_HOLD_CLOSURE
+        q = actions.measured_q(ctx)
+        open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
+        left = fingers_hold(q, open_q, closed_q)
+        # an open hand's fingers are "short" of closed too (its free distal joints hang anywhere): holding
+        # means the proximal joints closed part of the way and stopped
+        proximal = [j for j in closed_q if j.endswith("joint1") and abs(closed_q[j] - open_q[j]) > 1e-6]
+        if not proximal:
+            return False
+        closure = float(np.mean([(q[j] - open_q[j]) / (closed_q[j] - open_q[j]) for j in proximal]))
+        return left.held and closure >= MIN_HOLD_CLOSURE
 
     def _put_down(self, inputs: dict[str, Any], cancel: threading.Event, kin: Any) -> Failed | None:
         """Right arm home, the left hand to above where it picked the object, down, open, up."""

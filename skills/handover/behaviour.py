@@ -46,7 +46,7 @@ class HandoverLeafParams:
     remeasure_max_deg: float = 25.0
     remeasure_max_m: float = 0.04
     remeasure_min_m: float = 0.003
-    moved_deg: float = 25.0
+    moved_deg: float = 12.0
     moved_m: float = 0.05
     seen_tol_m: float = 0.025
 
