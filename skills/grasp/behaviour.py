@@ -87,7 +87,7 @@ class Prepare(SkillBehaviour):
         q = actions.measured_q(ctx)
         open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
         left = fingers_hold(q, open_q, closed_q)
-        # an open hand's fingers are "short" of closed too (its free distal joints hang anywhere): holding
+        # an open hand's fingers are "short" of closed too (after a failed handover they stood part-closed): holding
         # means the proximal joints closed part of the way and stopped
         proximal = [j for j in closed_q if j.endswith("joint1") and abs(closed_q[j] - open_q[j]) > 1e-6]
         if not proximal:
