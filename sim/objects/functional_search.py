@@ -260,7 +260,7 @@ def main(argv: list[str] | None = None) -> int:
     picks = [train[int(i)] for i in rng.choice(len(train), size=min(args.train, len(train)), replace=False)]
     base = current(args.category)
     bench = Bench(cat, args.clearance_mm / 1000.0, args.holder_force_n)
-    found: list[tuple[int, float, Candidate]] = []
+    found: list[tuple[int, float, Candidate, float, float]] = []
     try:
         for k in range(args.trials):
             if k == 0:
