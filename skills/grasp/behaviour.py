@@ -16,6 +16,7 @@ import numpy as np
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.grasp.inhand import MIN_SEEN, fingers_hold
+from skills.handover.behaviour import HandoverLeafParams
 
 LIFT_M = 0.12
 LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
@@ -121,7 +122,7 @@ class Prepare(SkillBehaviour):
                               f"{PUT_DOWN_IK_TRIES} tries")
             failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", q_above), cancel,
                                           "left arm above the put-down pose", fix_start_rad=0.2,
-                                          speed=ctx.tree.skill_params("handover", _carry_params()).carry_speed)
+                                          speed=ctx.tree.skill_params("handover", HandoverLeafParams).carry_speed)
         finally:
             kin.collision.set_held_object(None)
         failure = failure or actions.move_linear(ctx, "left", T_put, cancel, "left hand down to the table")
@@ -131,7 +132,6 @@ class Prepare(SkillBehaviour):
         # the object is down: a gripper that cannot back up straight is taken home by the planner
         actions.move_linear(ctx, "left", T_above, cancel, "left hand up from the table")
         return None
-
 
     def _free_ik(self, kin: Any, T_world_ee: np.ndarray) -> np.ndarray | None:
         """A collision-free left-arm solution for ``T_world_ee``: the one nearest the current arm first, then from
@@ -149,12 +149,6 @@ class Prepare(SkillBehaviour):
             if r.found and kin.collision.is_free(kin.model.with_arm(q_full, "left", r.q)):
                 return np.asarray(r.q)
         return None
-
-
-def _carry_params() -> Any:
-    from skills.handover.behaviour import HandoverLeafParams
-
-    return HandoverLeafParams
 
 
 class SupportiveGrasp(SkillBehaviour):
