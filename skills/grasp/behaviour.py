@@ -22,7 +22,6 @@ LIFT_M = 0.12
 LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
 DIRECT_SEEN_TOL_M = 0.03  # the object moves in the right hand as it closes on it on the table
 PUT_DOWN_CLEARANCE_M = 0.02  # a held object is let go with its lowest point this far above the table
-MIN_HOLD_CLOSURE = 0.3  # the left proximal joints got this far toward closed (open: 0): they hold what stopped them
 PUT_DOWN_IK_TRIES = 8  # IK attempts (the current arm, then random references) for a collision-free put-down
 
 
@@ -42,7 +41,7 @@ class Prepare(SkillBehaviour):
     hand opens there, over the table's edge (the object may fall off the table)."""
 
     STAGE = "prepare"
-    READS = (keys.EXECUTED_GRASP, keys.REGISTRATION)
+    READS = (keys.EXECUTED_GRASP, keys.REGISTRATION, keys.FAILURE)
 
     def gather(self) -> dict[str, Any]:
         # nothing was grasped before the first attempt
@@ -78,23 +77,23 @@ class Prepare(SkillBehaviour):
         return failure or Done(feedback="arms home, hands open" + note)
 
     def _holding(self, inputs: dict[str, Any]) -> bool:
-        """The left fingers stop short of closed and the last attempt left an estimate of what they hold."""
+        """The attempt before ended with the object in the left gripper (no handover around the held grasp after
+        the in-hand correction, or a handover the right hand backed off from: the left hand never opened) and
+        its fingers still stop short of closed."""
         ctx = self.context
         assert ctx is not None
-        executed, reg = inputs[keys.EXECUTED_GRASP], inputs[keys.REGISTRATION]
-        if not executed or reg is None or "T_world_grasp" not in executed:
+        executed, reg, last = inputs[keys.EXECUTED_GRASP], inputs[keys.REGISTRATION], inputs[keys.FAILURE]
+        if not executed or reg is None or "T_world_grasp" not in executed or last is None:
+            return False
+        # after any other failure the left hand holds nothing or has opened (its fingers then stand part-closed
+        # and look "short" of closed: one run put nothing down)
+        if not ((last.cause == "handover_infeasible" and last.stage == "refine")
+                or last.cause == "functional_grasp_missed"):
             return False
         robot = ctx.robot
-        q = actions.measured_q(ctx)
-        open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
-        left = fingers_hold(q, open_q, closed_q)
-        # an open hand's fingers are "short" of closed too (after a failed handover they stood part-closed): holding
-        # means the proximal joints closed part of the way and stopped
-        proximal = [j for j in closed_q if j.endswith("joint1") and abs(closed_q[j] - open_q[j]) > 1e-6]
-        if not proximal:
-            return False
-        closure = float(np.mean([(q[j] - open_q[j]) / (closed_q[j] - open_q[j]) for j in proximal]))
-        return left.held and closure >= MIN_HOLD_CLOSURE
+        left = fingers_hold(actions.measured_q(ctx), robot.hand_preset("left", "open"),
+                            robot.hand_preset("left", "closed"))
+        return left.held
 
     def _put_down(self, inputs: dict[str, Any], cancel: threading.Event, kin: Any) -> Failed | None:
         """Right arm home, the left hand to above where it picked the object, down, open, up."""
