@@ -86,7 +86,7 @@ class Prepare(SkillBehaviour):
         if not executed or reg is None or "T_world_grasp" not in executed or last is None:
             return False
         # after any other failure the left hand holds nothing or has opened (its fingers then stand part-closed
-        # and look "short" of closed: one run put nothing down)
+        # and look "short" of closed: five runs put nothing down before this check)
         if not ((last.cause == "handover_infeasible" and last.stage == "refine")
                 or last.cause == "functional_grasp_missed"):
             return False
