@@ -196,6 +196,31 @@ def object_spheres(registration: Any, k: int = 4) -> tuple[np.ndarray, np.ndarra
     return np.array(centres), np.array(radii)
 
 
+def collision_free_ik(kin: Kinematics, arm: str, T_world_tool: np.ndarray, q_ref: np.ndarray, q_full: Any,
+                      tries: int, rng: np.random.Generator, q_check: Any = None,
+                      allowed: tuple[Any, ...] = ()) -> Any | None:
+    """An IK solution of ``arm`` for ``T_world_tool`` that is collision-free: the one nearest ``q_ref`` first,
+    then from ``tries - 1`` random references within the joint limits.
+
+    Args:
+        q_full: the full configuration the IK holds the other joints at.
+        q_check: the full configuration the solution replaces ``arm`` in for the collision check (``q_full``
+            when None; e.g. the other arm at its goal).
+        allowed: contact regions the check allows.
+
+    Returns:
+        The IK result (``.q`` the arm's joints), or None when no try gave a collision-free solution.
+    """
+    idx = kin.model.group_indices(arm)
+    base = q_full if q_check is None else q_check
+    for k in range(tries):
+        ref = q_ref if k == 0 else rng.uniform(kin.model.lower[idx], kin.model.upper[idx])
+        r = kin.model.ik(arm, T_world_tool, q_ref=ref, q_full=q_full)
+        if r.found and kin.collision.is_free(kin.model.with_arm(base, arm, r.q), allowed):
+            return r
+    return None
+
+
 def record_estimate(ctx: SkillContext, stage: str, **poses: Any) -> None:
     """Write what a skill believes (poses as 4x4 lists, points) to the run record as an ``estimate`` event,
     stamped with the robot time: comparing a run with the stand-in's ground truth starts from these."""

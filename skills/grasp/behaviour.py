@@ -107,19 +107,22 @@ class Prepare(SkillBehaviour):
         failure = actions.move_joints(ctx, home_right, cancel, "right arm home", fix_start_rad=0.2)
         if failure is not None:
             return failure
-        T_put = put_down_pose(np.asarray(executed["T_world_grasp"]), np.asarray(executed["T_ee_object"]),
+        T_ee_object = np.asarray(executed["T_ee_object"])
+        T_put = put_down_pose(np.asarray(executed["T_world_grasp"]), T_ee_object,
                               np.asarray(reg.mesh_in_object_frame().vertices), robot.table.top_z, PUT_DOWN_CLEARANCE_M)
         T_above = translated(T_put, (0.0, 0.0, LIFT_M))
         # the held object must not drag over the table on the way
         centres, radii = actions.object_spheres(reg)
-        T_ee_object = np.asarray(executed["T_ee_object"])
-        kin.collision.set_held_object(radii, centres @ T_ee_object[:3, :3].T + T_ee_object[:3, 3])
+        kin.collision.set_held_object(radii, actions.transform_points(T_ee_object, centres))
         try:
-            q_above = self._free_ik(kin, T_above)
-            if q_above is None:
+            q = actions.measured_q(ctx)
+            above = actions.collision_free_ik(kin, "left", T_above,
+                                              np.array([q[j] for j in robot.groups["left_arm"]]), kin.model.full_q(q),
+                                              PUT_DOWN_IK_TRIES, np.random.default_rng(int(ctx.rng.integers(1 << 30))))
+            if above is None:
                 return Failed("ik_failed", f"above the put-down pose: no collision-free IK solution in "
                               f"{PUT_DOWN_IK_TRIES} tries")
-            failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", q_above), cancel,
+            failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", above.q), cancel,
                                           "left arm above the put-down pose", fix_start_rad=0.2,
                                           speed=ctx.tree.skill_params("handover", HandoverLeafParams).carry_speed)
         finally:
@@ -130,23 +133,6 @@ class Prepare(SkillBehaviour):
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         # the object is down: a gripper that cannot back up straight is taken home by the planner
         actions.move_linear(ctx, "left", T_above, cancel, "left hand up from the table")
-        return None
-
-    def _free_ik(self, kin: Any, T_world_ee: np.ndarray) -> np.ndarray | None:
-        """A collision-free left-arm solution for ``T_world_ee``: the one nearest the current arm first, then from
-        random references."""
-        ctx = self.context
-        assert ctx is not None
-        q = actions.measured_q(ctx)
-        q_full = kin.model.full_q(q)
-        idx = kin.model.group_indices("left")
-        rng = np.random.default_rng(int(ctx.rng.integers(1 << 30)))
-        for k in range(PUT_DOWN_IK_TRIES):
-            q_ref = np.array([q[j] for j in ctx.robot.groups["left_arm"]]) if k == 0 else \
-                rng.uniform(kin.model.lower[idx], kin.model.upper[idx])
-            r = kin.model.ik("left", T_world_ee, q_ref=q_ref, q_full=q_full)
-            if r.found and kin.collision.is_free(kin.model.with_arm(q_full, "left", r.q)):
-                return np.asarray(r.q)
         return None
 
 

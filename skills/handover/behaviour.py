@@ -101,15 +101,9 @@ class Handover(SkillBehaviour):
         near = (AllowedContact("right_hand", f_xyz, TRANSIT_TOUCH_M),)
         T_pre = plan.f_star @ actions.translation(grasp.pregrasp_offset_m)
         q_at_handover = kin.model.with_arm(q_full, "left", plan.q_left)
-        pre = None
-        idx = kin.model.group_indices("right")
-        rng = np.random.default_rng(0)
-        for k in range(PREGRASP_IK_TRIES):  # the solution nearest q_right first, then from random references
-            q_ref = plan.q_right if k == 0 else rng.uniform(kin.model.lower[idx], kin.model.upper[idx])
-            r = kin.model.ik("right", T_pre, q_ref=q_ref, q_full=q_full)
-            if r.found and kin.collision.is_free(kin.model.with_arm(q_at_handover, "right", r.q), near):
-                pre = r
-                break
+        # the solution nearest q_right first, then from random references
+        pre = actions.collision_free_ik(kin, "right", T_pre, plan.q_right, q_full, PREGRASP_IK_TRIES,
+                                        np.random.default_rng(0), q_check=q_at_handover, allowed=near)
         if pre is None:
             return Failed("ik_failed", f"functional pregrasp at the handover: no collision-free IK solution in "
                           f"{PREGRASP_IK_TRIES} tries")
