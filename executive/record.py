@@ -60,9 +60,14 @@ class RunRecorder:
                 self.event("failure", **record.to_json())
         self._seen_failures = len(failures)
 
-    def save_image(self, name: str, rgb: np.ndarray | None = None, depth: np.ndarray | None = None) -> None:
+    def save_image(self, name: str, rgb: np.ndarray | None = None, depth: np.ndarray | None = None,
+                   K: np.ndarray | None = None, T_world_camera: np.ndarray | None = None) -> None:
         """Save a colour image and/or a depth image (as a false-colour PNG) under images/; a name used
-        before (a retried stage) gets a ``_2``, ``_3``, ... suffix instead of replacing the earlier image."""
+        before (a retried stage) gets a ``_2``, ``_3``, ... suffix instead of replacing the earlier image.
+
+        With ``K`` and ``T_world_camera`` the depth is also kept as measured, for re-running a skill offline:
+        ``{name}_depth.npz`` holds ``depth_mm`` (uint16 millimetres, 0 = no reading), ``K`` (3, 3) and
+        ``T_world_camera`` (4, 4, optical frame)."""
         from PIL import Image
 
         base, k = name, 1
@@ -80,6 +85,10 @@ class RunRecorder:
                 lo, hi = float(d[valid].min()), float(d[valid].max())
                 scaled[valid] = (255 * (1.0 - (d[valid] - lo) / max(hi - lo, 1e-6))).astype(np.uint8)
             Image.fromarray(scaled).save(self.dir / "images" / f"{name}_depth.png")
+            if K is not None and T_world_camera is not None:
+                mm = np.clip(np.rint(d * 1000.0), 0, np.iinfo(np.uint16).max).astype(np.uint16)
+                np.savez_compressed(images / f"{name}_depth.npz", depth_mm=mm, K=np.asarray(K, dtype=float),
+                                    T_world_camera=np.asarray(T_world_camera, dtype=float))
 
     def write_json(self, name: str, data: Any) -> Path:
         path = self.dir / name

@@ -11,7 +11,12 @@ not part of the figures); then, on the registered mesh and the observed points, 
   with the observed points as obstacles, from home;
 - ``observation_pose_computation``: :func:`skills.observe.view_pose.compute_view_pose` holding the
   registered object in the left gripper at h*'s supportive grasp lifted by the leaf's lift, the
-  table as the only obstacle (what ``Observe`` gets; the physics of the grasp is left out).
+  table as the only obstacle (what ``Observe`` gets; the physics of the grasp is left out);
+- ``carry_motion`` (no target): both arms from that view pose to h*, the left arm carrying the object
+  (:func:`skills.motion.planner.plan_motion`, the held object set, as the Handover leaf
+  moves it, the right arm to its pregrasp of f*): planning seconds and how far the held object travels
+  against the direct distance between its two places (the object turns in the gripper on the way:
+  the longer the way, the more).
 
 Parameters come from ``config/trees/regrasp.yaml`` like in a run. The figures are each call's
 own ``seconds`` (what the run JSON reports) and the calling thread's CPU seconds; median and p90
@@ -137,7 +142,56 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
                                            "candidates_tried": view.candidates_tried,
                                            "ik_solves": getattr(view, "ik_solves", None),
                                            "distance_to_fo": view.distance_to_fo}
+    if view.found:
+        centre_ee = (T_ee_object @ np.append(centre, 1.0))[:3]
+        cm.set_held_object(float(np.linalg.norm(v - centre, axis=1).max()), centre_ee)
+        T_pre = plan.f_star.copy()
+        T_pre[:3, 3] += plan.f_star[:3, :3] @ np.asarray(category.grasp.pregrasp_offset_m)
+        q_view = model.with_arm(q, "left", view.q_left)
+        pre = model.ik("right", T_pre, q_ref=plan.q_right, q_full=model.with_arm(q_view, "left", plan.q_left))
+        if pre.found:
+            q_goal = model.with_arm(model.with_arm(q_view, "left", plan.q_left), "right", pre.q)
+            row["carry_motion"] = _carry(model, cm, tree, q_view, q_goal, centre_ee, int(rng.integers(1 << 30)))
+        else:
+            row["carry_motion"] = {"skipped": f"right pregrasp not reachable: {pre.reason}"}
+        cm.set_held_object(None)
     return row
+
+
+def _carry(model: Any, cm: Any, tree: Any, q_from: np.ndarray, q_to: np.ndarray, centre_ee: np.ndarray,
+           seed: int) -> dict[str, Any]:
+    """Both arms from ``q_from`` to ``q_to`` (the left carrying the object, the right to its pregrasp):
+    planning seconds, the planner's method, the held object's travel along the path, along the straight
+    joint-space segment and the direct distance between its two places [m]."""
+    from skills.motion.planner import PlannerParams, plan_motion
+
+    params = tree.skill_params("motion", PlannerParams)
+    ee = model.cfg.frames["left_ee"]
+
+    idx = np.concatenate([model.group_indices("left"), model.group_indices("right")])
+
+    def at(qq: np.ndarray) -> np.ndarray:
+        T = model.fk(qq, ee)
+        return T[:3, :3] @ centre_ee + T[:3, 3]
+
+    def travel(path: np.ndarray) -> float:
+        q, pts = q_from.copy(), []
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            for t in np.linspace(0.0, 1.0, 10, endpoint=False):
+                q[idx] = a + t * (b - a)
+                pts.append(at(q))
+        q[idx] = path[-1]
+        pts.append(at(q))
+        return float(np.linalg.norm(np.diff(np.asarray(pts), axis=0), axis=1).sum())
+
+    res = plan_motion(cm, q_from, q_to, ("left_arm", "right_arm"), params, rng=np.random.default_rng(seed))
+    out = {"found": res.found, "seconds": res.seconds, "method": res.method, "reason": res.reason,
+           "direct_m": float(np.linalg.norm(at(q_to) - at(q_from))),
+           "joint_straight_travel_m": travel(np.stack([q_from[idx], q_to[idx]])),
+           "joint_distance_rad": float(np.linalg.norm(q_to[idx] - q_from[idx]))}
+    if res.found:
+        out["object_travel_m"] = travel(res.path)
+    return out
 
 
 def run_category(name: str, yaws: tuple[float, ...], seed: int, repeat: int, kin: Any, tree: Any,
@@ -175,7 +229,21 @@ def run_category(name: str, yaws: tuple[float, ...], seed: int, repeat: int, kin
         secs = [r[c]["seconds"] for s in scenes for r in s["runs"] if "seconds" in r.get(c, {})]
         cpus = [r[c]["cpu_s"] for s in scenes for r in s["runs"] if "cpu_s" in r.get(c, {})]
         out["runtime"][c] = {"seconds": _stats(secs), "cpu_s": _stats(cpus)}
+    out["carry_motion"] = carry_stats([r.get("carry_motion", {}) for s in scenes for r in s["runs"]])
     return out
+
+
+def carry_stats(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """How many carries were planned, their planning seconds, and the held object's travel over the direct
+    distance between its two places (along the planned path, and along the straight joint segment)."""
+    tried = [r for r in rows if "found" in r]
+    done = [r for r in tried if r["found"]]
+    return {"planned": len(done), "of": len(tried), "skipped": sum(1 for r in rows if "skipped" in r),
+            "straight": sum(1 for r in done if r["method"] == "straight"),
+            "seconds": _stats([r["seconds"] for r in done]),
+            "travel_over_direct": _stats([r["object_travel_m"] / max(r["direct_m"], 1e-9) for r in done]),
+            "joint_straight_travel_over_direct": _stats([r["joint_straight_travel_m"] / max(r["direct_m"], 1e-9)
+                                                         for r in tried])}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -217,6 +285,14 @@ def run(args: argparse.Namespace) -> int:
                          "median_met": bool(st["n"]) and st["median"] <= TARGETS_S[comp],
                          "p90_met": bool(st["n"]) and st["p90"] <= TARGETS_S[comp]}
     report["overall"] = overall
+    report["carry_motion"] = carry_stats([r.get("carry_motion", {}) for d in report["categories"].values()
+                                          for s in d["scenes"] for r in s["runs"]])
+    c = report["carry_motion"]
+    t, j, s = c["travel_over_direct"], c["joint_straight_travel_over_direct"], c["seconds"]
+    print(f"carry_motion: planned {c['planned']} of {c['of']} ({c['straight']} straight, {c['skipped']} skipped: no "
+          f"pregrasp IK); held object's travel / "
+          f"direct distance median {t['median']:.2f}, p90 {t['p90']:.2f}, max {t['max']:.2f} (straight joint segment: "
+          f"median {j['median']:.2f}); planning seconds median {s['median']:.2f}, p90 {s['p90']:.2f}")
     for comp, o in overall.items():
         s = o["seconds"]
         print(f"{comp}: median {s['median']:.3f} s, p90 {s['p90']:.3f} s over {s['n']} "

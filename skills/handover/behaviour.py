@@ -32,7 +32,12 @@ class HandoverLeafParams:
             right hand's pixels removed): a fit shows it is still there.
         follow_remeasure: also move f* with that measurement (the object turns upright on the way and slips;
             but the fit there is noisier than at the view pose: off by default).
-        remeasure_max_deg, remeasure_max_m: largest correction accepted there [deg], [m].
+        remeasure_max_deg, remeasure_max_m: largest correction accepted there [deg], [m] (a wider second round
+            looks for turns up to the refinement's ``wide_max_rotation_deg``).
+        remeasure_min_fitness: the fit's fitness accepted there (both rounds): the camera sees the object from
+            another side than at the view pose, where the registered model (not the object's true shape) fits
+            it less well (0.6-0.65 in traced runs, even started at the true pose); to tell whether the object
+            turned in the gripper (``moved_deg``) such a fit still serves.
         remeasure_min_m: smaller corrections of f* need no new right pregrasp [m].
         moved_deg, moved_m: a re-measurement this far from the refined pose [deg], [m] means the object turned or
             slid in the left gripper on the way: the right hand does not try, the tree measures the object again
@@ -43,7 +48,8 @@ class HandoverLeafParams:
     carry_speed: float = 0.5
     remeasure: bool = True
     follow_remeasure: bool = False
-    remeasure_max_deg: float = 25.0
+    remeasure_max_deg: float = 45.0
+    remeasure_min_fitness: float = 0.5
     remeasure_max_m: float = 0.04
     remeasure_min_m: float = 0.003
     moved_deg: float = 12.0
@@ -56,6 +62,8 @@ class HandoverLeafParams:
         for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "moved_deg", "moved_m", "seen_tol_m"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if not 0.0 <= self.remeasure_min_fitness <= 1.0:
+            raise ValueError(f"remeasure_min_fitness must lie in [0, 1], got {self.remeasure_min_fitness}")
 
 
 class Handover(SkillBehaviour):
@@ -122,7 +130,7 @@ class Handover(SkillBehaviour):
             return failure
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
-            ctx.recorder.save_image("handover_pose", frame.rgb, frame.depth)
+            ctx.recorder.save_image("handover_pose", frame.rgb, frame.depth, frame.K, frame.T_world_camera)
         # the object moves in the left gripper on the way (it turns upright, gravity pulls along its axis):
         # measure it again here, where the right hand will take it; a fit is the evidence that it is still
         # there (else the camera must not see through it), and with follow_remeasure f* follows it
@@ -284,17 +292,26 @@ class Handover(SkillBehaviour):
         expected = T_world_ee @ executed["T_ee_object"]
         params = ctx.tree.skill_params("refine", InHandParams, seed=int(ctx.rng.integers(1 << 30)))
         params = dataclasses.replace(params, max_rotation_deg=min(params.max_rotation_deg, p.remeasure_max_deg),
-                                     max_translation_m=min(params.max_translation_m, p.remeasure_max_m))
+                                     max_translation_m=min(params.max_translation_m, p.remeasure_max_m),
+                                     min_fitness=min(params.min_fitness, p.remeasure_min_fitness),
+                                     wide_min_fitness=min(params.wide_min_fitness, p.remeasure_min_fitness))
         depth = actions.depth_without_hand(ctx, q, frame, "right")
         result = refine_in_hand(depth, frame.K, frame.T_world_camera, T_world_ee, expected,
                                 reg.mesh_in_object_frame(), params)
+        if ctx.recorder is not None:  # what the measurement saw, for re-running it offline
+            ctx.recorder.save_image("handover_pose_without_hand", depth=depth, K=frame.K,
+                                    T_world_camera=frame.T_world_camera)
         if not result.found:
             self.feedback_message = f"handover pose: object not re-measured ({result.reason})"
+            if ctx.recorder is not None:
+                ctx.recorder.event("estimate_failed", stage="handover_remeasure", reason=result.reason,
+                                   T_world_ee=T_world_ee, T_world_object_expected=expected)
             return f_star, False, None, ""
         T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
         f_new = result.T_world_object @ T_object_palm
         actions.record_estimate(ctx, "handover_remeasure", f_prime=f_new,
-                                T_ee_object=np.linalg.inv(T_world_ee) @ result.T_world_object)
+                                T_ee_object=np.linalg.inv(T_world_ee) @ result.T_world_object, T_world_ee=T_world_ee,
+                                T_world_object_expected=expected)
         if result.rotation_deg > p.moved_deg or result.translation_m > p.moved_m:
             return f_star, True, None, (f"the object moved in the left gripper on the way to the handover pose "
                                         f"({result.rotation_deg:.0f} deg, {1000 * result.translation_m:.0f} mm)")

@@ -60,7 +60,8 @@ class Observe(SkillBehaviour):
             return Failed("object_dropped", f"the object left the gripper on the way: {hold.reason}", {}, components)
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
-            ctx.recorder.save_image(f"view_{inputs['view_index']:02d}", frame.rgb, frame.depth)
+            ctx.recorder.save_image(f"view_{inputs['view_index']:02d}", frame.rgb, frame.depth, frame.K,
+                                    frame.T_world_camera)
         T_world_ee = kin.model.fk(q, robot.frames["left_ee"])
         # the fingers hold their stall positions even when the object slipped out: look for it where it should be
         seen = actions.object_evidence(ctx, q, "left", frame, reg, T_world_ee @ executed["T_ee_object"], DROP_TOL_M,

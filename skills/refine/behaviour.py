@@ -12,6 +12,7 @@ from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.plan_handover.algorithm import replan_from_grasp
 from skills.plan_handover.params import HandoverParams
+from skills.refine.correction import applied_in_hand_pose
 from skills.refine.in_hand import refine_in_hand
 from skills.refine.params import InHandParams
 
@@ -39,14 +40,19 @@ class Refine(SkillBehaviour):
         if not result.found:
             return Failed("refinement_failed", result.reason, {"fitness": result.fitness, "rmse_m": result.rmse_m,
                                                                "n_points": result.n_points}, components)
-        # the object's actual pose in the gripper, and the functional grasp it implies at q*
-        T_ee_object_actual = np.linalg.inv(T_world_ee) @ result.T_world_object
+        # the object's actual pose in the gripper, and the functional grasp it implies at q*; a displacement
+        # within the measurement's own error leaves the grasp's estimate (InHandParams.min_correction_*)
+        measured = np.linalg.inv(T_world_ee) @ result.T_world_object
+        T_ee_object_actual, applied = applied_in_hand_pose(T_ee_object, measured, result.rotation_deg,
+                                                           result.translation_m, params.min_correction_deg,
+                                                           params.min_correction_m)
         T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
         T_world_object_star = plan.q_star @ T_ee_object_actual
         f_prime = T_world_object_star @ T_object_palm
         executed = {**executed, "T_ee_object": T_ee_object_actual}
         actions.record_estimate(ctx, "refine", T_ee_object=T_ee_object_actual,
-                                T_world_object_view=result.T_world_object, f_prime=f_prime)
+                                T_world_object_view=result.T_world_object, f_prime=f_prime, T_world_ee=T_world_ee,
+                                T_world_object_expected=expected)
         q_full = kin.model.full_q(actions.measured_q(ctx))
         ik = kin.model.ik("right", f_prime, q_ref=plan.q_right, q_full=q_full)
         pre = kin.model.ik("right", f_prime @ actions.translation(ctx.category.grasp.pregrasp_offset_m), q_ref=ik.q,
@@ -64,7 +70,8 @@ class Refine(SkillBehaviour):
         else:
             why_not = f"no IK for f' at q* ({ik.reason or pre.reason}); "
         kin.collision.set_held_object(None)
-        feedback = (f"T_view {result.rotation_deg:.1f} deg / {result.translation_m * 1000:.1f} mm, "
+        kept = "" if applied else " (within the measurement error: not applied)"
+        feedback = (f"T_view {result.rotation_deg:.1f} deg / {result.translation_m * 1000:.1f} mm{kept}, "
                     f"fitness {result.fitness:.2f}")
         if free:
             new_plan = _replace(plan, f_star=f_prime, q_right=ik.q, T_world_object_handover=T_world_object_star)

@@ -29,3 +29,13 @@ def corrected_functional_grasp(T_world_palm_star: np.ndarray, T_world_object_sta
     (both at the handover configuration), corrected for the measured in-hand displacement."""
     T_object_palm = np.linalg.inv(T_world_object_star) @ np.asarray(T_world_palm_star)
     return np.asarray(T_world_palm_star) @ view_correction_in_palm_frame(T_object_palm, T_view)
+
+
+def applied_in_hand_pose(T_ee_object_expected: np.ndarray, T_ee_object_measured: np.ndarray, rotation_deg: float,
+                         translation_m: float, min_deg: float, min_m: float) -> tuple[np.ndarray, bool]:
+    """The object's pose in the gripper to go on with, and whether the measurement was applied: the
+    measured one, unless its displacement from the expected one (``rotation_deg``, ``translation_m``) is
+    below both ``min_deg`` and ``min_m``, within the measurement's own error; then the expected one."""
+    if rotation_deg < min_deg and translation_m < min_m:
+        return np.asarray(T_ee_object_expected, dtype=float), False
+    return np.asarray(T_ee_object_measured, dtype=float), True

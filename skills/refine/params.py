@@ -46,6 +46,10 @@ class InHandParams:
             is taken (an object rarely turns far in a closed gripper; near-equal fits of a symmetric or
             partly seen object differ mostly in how far they turn it); 0 takes the best score.
         seed: seed of the model sampling.
+        min_correction_deg, min_correction_m: the Refine leaf keeps the grasp's estimate of the object in the
+            gripper when the measured displacement is below both: a smaller correction lies within the
+            measurement's own error (the registered model is not the object's true shape, and ICP fits its
+            seen side to the view: 6-9 mm at the functional point on the white bottle). 0: always correct.
     """
 
     hand_box_min_m: tuple[float, float, float] = (-0.09, -0.06, -0.14)
@@ -73,6 +77,8 @@ class InHandParams:
     max_rmse_m: float = 0.004
     score_margin: float = 0.03
     seed: int = 0
+    min_correction_deg: float = 7.0
+    min_correction_m: float = 0.006
 
     def __post_init__(self) -> None:
         lo = np.asarray(self.hand_box_min_m, dtype=float)
@@ -85,7 +91,7 @@ class InHandParams:
         bad = [k for k, v in positive.items() if not (np.isfinite(v) and v > 0)]
         bad += [k for k in ("model_points", "iterations", "min_points") if int(getattr(self, k)) < 1]
         bad += [k for k in ("start_rotation_deg", "start_translation_m", "max_slip_deg", "wide_start_rotation_deg",
-                            "wide_max_rotation_deg") if getattr(self, k) < 0]
+                            "wide_max_rotation_deg", "min_correction_deg", "min_correction_m") if getattr(self, k) < 0]
         if not 0.0 <= self.wide_min_fitness <= 1.0:
             bad.append("wide_min_fitness")
         if any(not (np.isfinite(d) and d > 0) for d in self.slip_start_deg):

@@ -1,5 +1,6 @@
 """``regrasp bench planning`` times the three planning components on a paper scene and reports
-median / p90 against the issue's targets; bad flags are one line and exit 2."""
+median / p90 against the issue's targets, and measures the carry from the view pose to h*; bad flags
+are one line and exit 2."""
 
 from __future__ import annotations
 
@@ -38,6 +39,14 @@ def test_bench_planning_times_every_component_of_one_scene(tmp_path: Path) -> No
         assert o["seconds"]["n"] == 1 and o["seconds"]["median"] == o["seconds"]["p90"]
         assert o["seconds"]["median"] == pytest.approx(row[c]["seconds"], abs=1e-4)  # both are rounded
         assert o["median_met"] == (o["seconds"]["median"] <= o["target_s"])
+    carry = row["carry_motion"]  # view pose -> h*, the held object's travel along the planned path
+    if "skipped" not in carry:
+        assert carry["direct_m"] > 0.0 and carry["joint_straight_travel_m"] >= carry["direct_m"] - 1e-6
+        if carry["found"]:
+            assert carry["method"] in ("straight", "rrt_connect")
+            assert carry["object_travel_m"] >= carry["direct_m"] - 1e-6  # no path is shorter than the direct line
+        c = report["carry_motion"]
+        assert c["of"] == 1 and c["planned"] == int(carry["found"])
 
 
 @pytest.mark.parametrize("args", [["--repeat", "0"], ["--category", "teapot"], ["--instance", "purple"]])

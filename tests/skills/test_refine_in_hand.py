@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from test_perceive_render import HEAD_CAMERA, intrinsics, look_at, pose, render_depth, spray_like_mesh, transformed
 
 from skills.errors import InvalidInput
-from skills.refine.correction import corrected_functional_grasp, corrected_object_pose
+from skills.refine.correction import applied_in_hand_pose, corrected_functional_grasp, corrected_object_pose
 from skills.refine.in_hand import refine_in_hand
 from skills.refine.params import InHandParams
 
@@ -117,3 +117,20 @@ def test_bad_pose_raises_invalid_input() -> None:
     depth, K, camera = _capture(None, 0)
     with pytest.raises(InvalidInput):
         refine_in_hand(depth, K, camera, np.eye(3), T_WORLD_OBJECT_EXPECTED, spray_like_mesh(), InHandParams())
+
+
+def test_a_correction_within_the_measurement_error_keeps_the_expected_pose() -> None:
+    """Below both bounds the grasp's estimate stands; past either one the measurement is taken."""
+    expected, measured = np.eye(4), pose(np.radians(5.0) * np.array([1.0, 0.0, 0.0]), [0.004, 0.0, 0.0])
+    p = InHandParams()
+    kept, applied = applied_in_hand_pose(expected, measured, 5.0, 0.004, p.min_correction_deg, p.min_correction_m)
+    assert not applied
+    np.testing.assert_allclose(kept, expected)
+    for rot, trans in ((8.0, 0.004), (5.0, 0.007)):
+        taken, applied = applied_in_hand_pose(expected, measured, rot, trans, p.min_correction_deg, p.min_correction_m)
+        assert applied
+        np.testing.assert_allclose(taken, measured)
+    _, applied = applied_in_hand_pose(expected, measured, 0.1, 0.0001, 0.0, 0.0)  # bounds 0: always corrected
+    assert applied
+    with pytest.raises(InvalidInput, match="min_correction_deg"):
+        InHandParams(min_correction_deg=-1.0)
