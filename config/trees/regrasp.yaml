@@ -29,3 +29,8 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     moved_deg: 12.0                  # a re-measurement turned this far from the refined pose: measure it again (the grasp
                                      # holds ~4 deg; turns of 11 and 18 deg went unanswered at 25 and the bottle fell)
     moved_m: 0.05                    # its translation there reads 8-16 mm more than the truth (ten traced runs)
+    remeasure_min_fitness: 0.5       # fits there reach ~0.6 (the model fits that side less well), even from the truth
+    remeasure_max_deg: 45.0          # and turns of 24-110 deg happened on the way (traced runs)
+  refine:
+    min_correction_deg: 7.0          # a smaller in-hand correction (and under 6 mm) is within the measurement's own
+    min_correction_m: 0.006          # error: the grasp's estimate stays (it moved 1-6 mm estimates to 7-9 mm)
