@@ -1,6 +1,6 @@
 """Re-run the in-hand correction of a recorded run offline and score it against the stand-in's ground truth.
 
-Run: ``.venv/bin/python -m sim.replay_in_hand --run runs/<time>-s<seed> --trace TRACE.jsonl --category C
+Run: ``.venv/bin/python -m executive.replay_in_hand --run runs/<time>-s<seed> --trace TRACE.jsonl --category C
 --instance NAME [--min-correction-deg D --min-correction-m M]``, where the run was made with
 ``regrasp demo --debug-trace TRACE.jsonl`` (the trace is the only ground truth; this tool is a debugging
 aid and nothing of it reaches the executive). For each Refine of the run it loads the view capture the run

@@ -1,4 +1,4 @@
-"""``python -m sim.replay_in_hand`` re-runs a recorded Refine on its kept capture and scores it against the
+"""``python -m executive.replay_in_hand`` re-runs a recorded Refine on its kept capture and scores it against the
 trace: a synthetic record (the canonical bottle rendered in the stand-in's camera, the leaf's expected
 pose off by a few degrees) is measured back, and the correction bounds decide what Refine goes on with."""
 
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from executive.replay_in_hand import main, replay
 from sim.backend import SimBackend
-from sim.replay_in_hand import main, replay
 from skills.objects.category import load_category
 from skills.refine.params import InHandParams
 
