@@ -76,7 +76,7 @@ class RunRecorder:
             k += 1
             name = f"{base}_{k}"
         if rgb is not None:
-            Image.fromarray(np.asarray(rgb, dtype=np.uint8)).save(self.dir / "images" / f"{name}_rgb.png")
+            Image.fromarray(np.asarray(rgb, dtype=np.uint8)).save(images / f"{name}_rgb.png")
         if depth is not None:
             d = np.nan_to_num(np.asarray(depth, dtype=float))
             valid = d > 0
@@ -84,7 +84,7 @@ class RunRecorder:
             if valid.any():
                 lo, hi = float(d[valid].min()), float(d[valid].max())
                 scaled[valid] = (255 * (1.0 - (d[valid] - lo) / max(hi - lo, 1e-6))).astype(np.uint8)
-            Image.fromarray(scaled).save(self.dir / "images" / f"{name}_depth.png")
+            Image.fromarray(scaled).save(images / f"{name}_depth.png")
             if K is not None and T_world_camera is not None:
                 mm = np.clip(np.rint(d * 1000.0), 0, np.iinfo(np.uint16).max).astype(np.uint16)
                 np.savez_compressed(images / f"{name}_depth.npz", depth_mm=mm, K=np.asarray(K, dtype=float),

@@ -55,21 +55,19 @@ def replay(run: Path, trace: Path, category: str, instance: str, params: InHandP
     views = sorted((run / "images").glob("view_*_depth.npz"), key=lambda f: f.stat().st_mtime)
     events = [json.loads(line) for line in (run / "events.jsonl").read_text().splitlines()]
     rows: list[dict[str, Any]] = []
-    registration: dict[str, Any] | None = None
+    mesh, point = None, None  # the latest registration's mesh and functional point in its object frame
     refines = 0
     for e in events:
         if e.get("kind") != "estimate":
             continue
         if e["stage"] == "register":
-            registration = e
-        if e["stage"] != "refine" or "T_world_ee" not in e or registration is None or refines >= len(views):
+            mesh = canonical.copy()
+            mesh.vertices = np.asarray(canonical.vertices) * np.asarray(e["scale"])
+            point = _point(np.linalg.inv(np.asarray(e["T_world_object"])), np.asarray(e["functional_point_world"]))
+        if e["stage"] != "refine" or "T_world_ee" not in e or point is None or refines >= len(views):
             continue
         capture = np.load(views[refines])
         refines += 1
-        mesh = canonical.copy()
-        mesh.vertices = np.asarray(canonical.vertices) * np.asarray(registration["scale"])
-        T_object_world = np.linalg.inv(np.asarray(registration["T_world_object"]))
-        point = _point(T_object_world, np.asarray(registration["functional_point_world"]))
         T_world_ee, expected = np.asarray(e["T_world_ee"]), np.asarray(e["T_world_object_expected"])
         result = refine_in_hand(capture["depth_mm"].astype(float) / 1000.0, capture["K"], capture["T_world_camera"],
                                 T_world_ee, expected, mesh, params)

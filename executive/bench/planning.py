@@ -33,11 +33,13 @@ from typing import Any
 
 import numpy as np
 
+from executive.blackboard.actions import translation
 from executive.blackboard.failures import jsonable
 from skills.errors import InvalidInput
 from skills.objects.instance import CATEGORIES
 
-HELP = "compute of grasp sampling, handover pose and view pose on the paper's scenes (median, p90)"
+HELP = ("compute of grasp sampling, handover pose and view pose on the paper's scenes (median, p90), and the "
+        "carry from the view pose to h*")
 TARGETS_S = {"supportive_grasp_sampling": 0.3, "handover_pose_computation": 0.3,
              "observation_pose_computation": 0.05}
 
@@ -145,12 +147,12 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
     if view.found:
         centre_ee = (T_ee_object @ np.append(centre, 1.0))[:3]
         cm.set_held_object(float(np.linalg.norm(v - centre, axis=1).max()), centre_ee)
-        T_pre = plan.f_star.copy()
-        T_pre[:3, 3] += plan.f_star[:3, :3] @ np.asarray(category.grasp.pregrasp_offset_m)
+        T_pre = plan.f_star @ translation(category.grasp.pregrasp_offset_m)
         q_view = model.with_arm(q, "left", view.q_left)
-        pre = model.ik("right", T_pre, q_ref=plan.q_right, q_full=model.with_arm(q_view, "left", plan.q_left))
+        q_handover = model.with_arm(q_view, "left", plan.q_left)
+        pre = model.ik("right", T_pre, q_ref=plan.q_right, q_full=q_handover)
         if pre.found:
-            q_goal = model.with_arm(model.with_arm(q_view, "left", plan.q_left), "right", pre.q)
+            q_goal = model.with_arm(q_handover, "right", pre.q)
             row["carry_motion"] = _carry(model, cm, tree, q_view, q_goal, centre_ee, int(rng.integers(1 << 30)))
         else:
             row["carry_motion"] = {"skipped": f"right pregrasp not reachable: {pre.reason}"}
@@ -167,7 +169,6 @@ def _carry(model: Any, cm: Any, tree: Any, q_from: np.ndarray, q_to: np.ndarray,
 
     params = tree.skill_params("motion", PlannerParams)
     ee = model.cfg.frames["left_ee"]
-
     idx = np.concatenate([model.group_indices("left"), model.group_indices("right")])
 
     def at(qq: np.ndarray) -> np.ndarray:
