@@ -164,34 +164,54 @@ def _carry(model: Any, cm: Any, tree: Any, q_from: np.ndarray, q_to: np.ndarray,
            seed: int) -> dict[str, Any]:
     """Both arms from ``q_from`` to ``q_to`` (the left carrying the object, the right to its pregrasp):
     planning seconds, the planner's method, the held object's travel along the path, along the straight
-    joint-space segment and the direct distance between its two places [m]."""
+    joint-space segment and the direct distance between its two places [m], and the left gripper's turn along
+    the path against its direct rotation [deg]. Then the Handover leaf's first choice: the left arm alone along
+    the straight line and the shortest turn (``actions.straight_carry``): whether it is free, its travel and turn."""
+    import pinocchio as pin
+
+    from executive.blackboard.actions import Kinematics, straight_carry
     from skills.motion.planner import PlannerParams, plan_motion
 
     params = tree.skill_params("motion", PlannerParams)
     ee = model.cfg.frames["left_ee"]
     idx = np.concatenate([model.group_indices("left"), model.group_indices("right")])
 
-    def at(qq: np.ndarray) -> np.ndarray:
-        T = model.fk(qq, ee)
-        return T[:3, :3] @ centre_ee + T[:3, 3]
-
-    def travel(path: np.ndarray) -> float:
-        q, pts = q_from.copy(), []
+    def poses(path: np.ndarray, columns: np.ndarray) -> list[np.ndarray]:
+        q, out = q_from.copy(), []
         for a, b in zip(path[:-1], path[1:], strict=True):
             for t in np.linspace(0.0, 1.0, 10, endpoint=False):
-                q[idx] = a + t * (b - a)
-                pts.append(at(q))
-        q[idx] = path[-1]
-        pts.append(at(q))
-        return float(np.linalg.norm(np.diff(np.asarray(pts), axis=0), axis=1).sum())
+                q[columns] = a + t * (b - a)
+                out.append(model.fk(q, ee))
+        q[columns] = path[-1]
+        out.append(model.fk(q, ee))
+        return out
 
+    def travel(Ts: list[np.ndarray]) -> float:
+        pts = np.array([T[:3, :3] @ centre_ee + T[:3, 3] for T in Ts])
+        return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+
+    def turn(Ts: list[np.ndarray]) -> float:
+        return float(np.degrees(sum(np.linalg.norm(pin.log3(A[:3, :3].T @ B[:3, :3]))
+                                    for A, B in zip(Ts[:-1], Ts[1:], strict=True))))
+
+    ends = poses(np.stack([q_from[idx], q_to[idx]]), idx)
     res = plan_motion(cm, q_from, q_to, ("left_arm", "right_arm"), params, rng=np.random.default_rng(seed))
-    out = {"found": res.found, "seconds": res.seconds, "method": res.method, "reason": res.reason,
-           "direct_m": float(np.linalg.norm(at(q_to) - at(q_from))),
-           "joint_straight_travel_m": travel(np.stack([q_from[idx], q_to[idx]])),
+    out: dict[str, Any] = {"found": res.found, "seconds": res.seconds, "method": res.method, "reason": res.reason,
+           "direct_m": float(np.linalg.norm(ends[-1][:3, :3] @ centre_ee + ends[-1][:3, 3]
+                                            - ends[0][:3, :3] @ centre_ee - ends[0][:3, 3])),
+           "direct_turn_deg": float(np.degrees(np.linalg.norm(pin.log3(ends[0][:3, :3].T @ ends[-1][:3, :3])))),
+           "joint_straight_travel_m": travel(ends),
            "joint_distance_rad": float(np.linalg.norm(q_to[idx] - q_from[idx]))}
     if res.found:
-        out["object_travel_m"] = travel(res.path)
+        Ts = poses(res.path, idx)
+        out["object_travel_m"], out["gripper_turn_deg"] = travel(Ts), turn(Ts)
+    left = model.group_indices("left")
+    start = dict(zip(model.joint_names, q_from.tolist(), strict=True))
+    line = straight_carry(Kinematics(model, cm), start, "left", q_to[left])
+    out["line"] = {"found": line.found, "reason": line.reason, "seconds": line.seconds}
+    if line.found:
+        Ts = poses(line.path, left)
+        out["line"].update(object_travel_m=travel(Ts), gripper_turn_deg=turn(Ts))
     return out
 
 
@@ -244,7 +264,16 @@ def carry_stats(rows: list[dict[str, Any]]) -> dict[str, Any]:
             "seconds": _stats([r["seconds"] for r in done]),
             "travel_over_direct": _stats([r["object_travel_m"] / max(r["direct_m"], 1e-9) for r in done]),
             "joint_straight_travel_over_direct": _stats([r["joint_straight_travel_m"] / max(r["direct_m"], 1e-9)
-                                                         for r in tried])}
+                                                         for r in tried]),
+            "gripper_turn_over_direct": _stats([r["gripper_turn_deg"] / max(r["direct_turn_deg"], 1e-9) for r in done
+                                                if "gripper_turn_deg" in r]),
+            "line": {"free": sum(1 for r in tried if r.get("line", {}).get("found")), "of": len(tried),
+                     "travel_over_direct": _stats([r["line"]["object_travel_m"] / max(r["direct_m"], 1e-9)
+                                                   for r in tried if r.get("line", {}).get("found")]),
+                     "gripper_turn_over_direct": _stats([r["line"]["gripper_turn_deg"] / max(r["direct_turn_deg"], 1e-9)
+                                                         for r in tried if r.get("line", {}).get("found")]),
+                     "why_not": sorted({r["line"]["reason"].split(":")[-1].strip() for r in tried
+                                        if "line" in r and not r["line"]["found"]})}}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -293,7 +322,12 @@ def run(args: argparse.Namespace) -> int:
     print(f"carry_motion: planned {c['planned']} of {c['of']} ({c['straight']} straight, {c['skipped']} skipped: no "
           f"pregrasp IK); held object's travel / "
           f"direct distance median {t['median']:.2f}, p90 {t['p90']:.2f}, max {t['max']:.2f} (straight joint segment: "
-          f"median {j['median']:.2f}); planning seconds median {s['median']:.2f}, p90 {s['p90']:.2f}")
+          f"median {j['median']:.2f}); planning seconds median {s['median']:.2f}, p90 {s['p90']:.2f}; the gripper's "
+          f"turn / direct rotation median {c['gripper_turn_over_direct']['median']:.2f}")
+    ln = c["line"]
+    print(f"carry_motion line (left arm alone, straight line and shortest turn): free in {ln['free']} of {ln['of']}; "
+          f"travel / direct median {ln['travel_over_direct']['median']:.2f}, turn / direct median "
+          f"{ln['gripper_turn_over_direct']['median']:.2f}")
     for comp, o in overall.items():
         s = o["seconds"]
         print(f"{comp}: median {s['median']:.3f} s, p90 {s['p90']:.3f} s over {s['n']} "

@@ -33,6 +33,9 @@ SEE_THROUGH_M = 0.03  # a depth reading this far behind an expected surface poin
 HAND_EXCLUDE_M = 0.03  # depth points this close to a hand link frame are the hand, not the object
 SELF_FILTER_PAD_M = 0.0  # and points inside a hand's collision sphere (they overshoot the links by ~1 cm)
 LIMIT_SLACK_RAD = 1e-4  # measured or solved positions this close outside a limit are projected onto it
+CARRY_STEP_M = 0.02  # the straight carry's IK steps: at most this far [m]
+CARRY_STEP_DEG = 5.0  # and this much turn [deg] apart
+CARRY_LIFTS_M = (0.0, 0.1, 0.2, 0.3)  # the straight carry's line, then bulging up this much at its middle [m]
 
 
 def kinematics(ctx: SkillContext) -> Kinematics:
@@ -279,12 +282,24 @@ def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Eve
         speed: fraction (0, 1] of the velocity limits (acceleration and jerk scale with its square and
             cube): carrying an object gently keeps it where the gripper holds it.
     """
+    planned = plan_joints(ctx, goal, what, allowed=allowed, fix_start_rad=fix_start_rad)
+    if planned is None or isinstance(planned, Failed):
+        return planned
+    if cancel.is_set():
+        return Failed("motion_execution_failed", f"{what}: cancelled")
+    return _time_and_execute(ctx, planned.path, planned.joint_names, cancel, what, speed)
+
+
+def plan_joints(ctx: SkillContext, goal: dict[str, float], what: str, allowed: tuple[Any, ...] = (),
+                fix_start_rad: float = 0.0, start: dict[str, float] | None = None) -> Any:
+    """The collision-free joint path of :func:`move_joints` without moving: from ``start`` (default the
+    measured state) to ``goal``. Returns the PlanResult, None when there is nothing to move, or a Failed."""
     import dataclasses
 
     from skills.motion.planner import PlannerParams, plan_motion
 
     kin = kinematics(ctx)
-    start = start_state(ctx)
+    start = start if start is not None else start_state(ctx)
     q_goal = {**start, **goal}
     if max(abs(goal[j] - start[j]) for j in goal) < 1e-3:
         return None
@@ -296,9 +311,7 @@ def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Eve
                          rng=np.random.default_rng(int(ctx.rng.integers(1 << 30))))
     if not result.found:
         return Failed("motion_plan_failed", f"{what}: {result.reason}", {"seconds": result.seconds})
-    if cancel.is_set():
-        return Failed("motion_execution_failed", f"{what}: cancelled")
-    return _time_and_execute(ctx, result.path, result.joint_names, cancel, what, speed)
+    return result
 
 
 def scaled_limits(limits: dict[str, Any], speed: float) -> dict[str, Any]:
@@ -313,9 +326,81 @@ def scaled_limits(limits: dict[str, Any], speed: float) -> dict[str, Any]:
                                    jerk=lim.jerk * speed ** 3) for j, lim in limits.items()}
 
 
+def straight_carry(kin: Kinematics, start: dict[str, float], arm: str, q_goal_arm: np.ndarray,
+                   allowed: tuple[Any, ...] = ()) -> Any:
+    """The held object's carry from ``start`` to where ``q_goal_arm`` puts the tool, along the straight line and
+    the shortest rotation (IK per step, every edge checked against the collision model, which holds the object).
+
+    A held object turns in the gripper when the gripper turns more than it must: planned joint-space paths
+    between the view pose and the handover pose turned the left gripper 275 deg median for a 100 deg change of
+    orientation (traced runs), and the object's turn grew with it.
+
+    Returns:
+        The ``swivel_line`` PlanResult over the arm's joints (found=False where the line leaves the arm's reach
+        or is blocked); its last configuration reaches the same tool pose as ``q_goal_arm`` but may differ from
+        it (the elbow moves as the line needs, and q* came from another search).
+    """
+    import math
+
+    from skills.motion.cartesian import swivel_line
+
+    model = kin.model
+    frame = model.default_frame(arm)
+    q_start = model.full_q(start)
+    T_a = model.fk(q_start, frame)
+    T_b = model.fk(model.with_arm(q_start, arm, q_goal_arm), frame)
+    angle = float(np.linalg.norm(_log3(T_a[:3, :3].T @ T_b[:3, :3])))
+    line = None
+    for lift in CARRY_LIFTS_M:  # where the forearm would pass through the table, over a higher line
+        steps = max(2, math.ceil(max((float(np.linalg.norm(T_b[:3, 3] - T_a[:3, 3])) + 2.0 * lift) / CARRY_STEP_M,
+                                     math.degrees(angle) / CARRY_STEP_DEG)))
+        line = swivel_line(model, arm, start, T_b, steps=steps, collision=kin.collision, allowed=allowed, lift_m=lift)
+        if line.found:
+            break
+    return line
+
+
+def carry(ctx: SkillContext, arm: str, q_goal_arm: np.ndarray, cancel: threading.Event, what: str,
+          allowed: tuple[Any, ...] = (), speed: float = 1.0) -> Failed | None:
+    """Carry the held object to where ``q_goal_arm`` puts the tool: the :func:`straight_carry` timed through its
+    steps without stopping at each, else (the line blocked or out of reach) the planned joint path."""
+    line = straight_carry(kinematics(ctx), start_state(ctx), arm, q_goal_arm, allowed)
+    record_line(ctx, what, line)
+    if line.found:
+        return execute_path(ctx, line, cancel, f"{what} (straight)", speed)
+    return move_joints(ctx, arm_goal(ctx, arm, q_goal_arm), cancel, what, allowed=allowed, speed=speed)
+
+
+def record_line(ctx: SkillContext, what: str, line: Any) -> None:
+    """Write whether a :func:`straight_carry` (or a :func:`plan_joints` path) was found, and why not, to the run
+    record."""
+    if ctx.recorder is None:
+        return
+    if isinstance(line, Failed):
+        ctx.recorder.event("straight_carry", what=what, found=False, reason=line.message)
+    else:
+        ctx.recorder.event("straight_carry", what=what, found=line.found, reason=line.reason,
+                           steps=max(len(line.path) - 1, 0), seconds=round(line.seconds, 3))
+
+
+def execute_path(ctx: SkillContext, line: Any, cancel: threading.Event, what: str, speed: float = 1.0,
+                 along: bool = True) -> Failed | None:
+    """Time a planned joint path and execute it: a dense one (a :func:`straight_carry`) as one motion along it
+    (no stop at its waypoints), else (``along=False``, a :func:`plan_joints` path) stopping at each waypoint."""
+    if cancel.is_set():
+        return Failed("motion_execution_failed", f"{what}: cancelled")
+    return _time_and_execute(ctx, line.path, line.joint_names, cancel, what, speed, along=along)
+
+
+def _log3(R: np.ndarray) -> np.ndarray:
+    import pinocchio as pin
+
+    return np.asarray(pin.log3(R))
+
+
 def _time_and_execute(ctx: SkillContext, path: np.ndarray, joints: tuple[str, ...], cancel: threading.Event,
-                      what: str, speed: float = 1.0) -> Failed | None:
-    from skills.motion.timing import time_path
+                      what: str, speed: float = 1.0, along: bool = False) -> Failed | None:
+    from skills.motion.timing import time_along, time_path
 
     lo = np.array([ctx.robot.limits[j].lower for j in joints])
     hi = np.array([ctx.robot.limits[j].upper for j in joints])
@@ -324,9 +409,13 @@ def _time_and_execute(ctx: SkillContext, path: np.ndarray, joints: tuple[str, ..
     if over[k, j] > LIMIT_SLACK_RAD:  # a planner or IK bug: report it as a typed failure with the evidence
         return Failed("motion_plan_failed", f"{what}: waypoint {k} has {joints[j]} {over[k, j]:.2g} rad outside "
                       "its position limits", {"joint": joints[j], "waypoint": int(k), "excess_rad": float(over[k, j])})
-    timed = time_path(np.clip(path, lo, hi), joints, scaled_limits(dict(ctx.robot.limits), speed))
+    timed = (time_along if along else time_path)(np.clip(path, lo, hi), joints,
+                                                 scaled_limits(dict(ctx.robot.limits), speed))
     if not timed.found:
         return Failed("motion_plan_failed", f"{what}: timing failed: {timed.reason}")
+    assert timed.trajectory is not None
+    if ctx.recorder is not None:  # which motion each step took, and how long it was timed to take
+        ctx.recorder.event("motion", what=what, waypoints=len(path), duration_s=round(timed.trajectory.duration_s, 3))
     return execute(ctx, timed.trajectory, cancel, what)
 
 

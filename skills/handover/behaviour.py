@@ -108,24 +108,7 @@ class Handover(SkillBehaviour):
         # wider allowance let the right hand sweep through it and push it out of the left gripper
         near = (AllowedContact("right_hand", f_xyz, TRANSIT_TOUCH_M),)
         T_pre = plan.f_star @ actions.translation(grasp.pregrasp_offset_m)
-        q_at_handover = kin.model.with_arm(q_full, "left", plan.q_left)
-        # the solution nearest q_right first, then from random references
-        pre = actions.collision_free_ik(kin, "right", T_pre, plan.q_right, q_full, PREGRASP_IK_TRIES,
-                                        np.random.default_rng(0), q_check=q_at_handover, allowed=near)
-        if pre is None:
-            return Failed("ik_failed", f"functional pregrasp at the handover: no collision-free IK solution in "
-                          f"{PREGRASP_IK_TRIES} tries")
-        actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
-        left_goal, right_goal = actions.arm_goal(ctx, "left", plan.q_left), actions.arm_goal(ctx, "right", pre.q)
-        failure = actions.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
-                                      allowed=near, speed=self._params.carry_speed)
-        if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
-            # the synchronised 14-DoF search can miss the narrow passage where the hands meet: one arm
-            # after the other (the left brings the object, then the right comes to its pregrasp) is easier
-            failure = (actions.move_joints(ctx, left_goal, cancel, "left arm to the handover pose", allowed=near,
-                                           speed=self._params.carry_speed)
-                       or actions.move_joints(ctx, right_goal, cancel, "right arm to the functional pregrasp",
-                                              allowed=near))
+        failure = self._to_handover_pose(cancel, kin, plan, T_pre, near, q_full)
         if failure:
             return failure
         frame = ctx.client.capture(robot.camera.name)
@@ -160,6 +143,11 @@ class Handover(SkillBehaviour):
         closed = actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
         hold = fingers_hold(closed.state.as_dict(), grasp.open_map(), grasp.closed_map(), closed.stalled)
         if ctx.recorder is not None:
+            ctx.recorder.event("hand", stage="handover", side="right", held=hold.held, reason=hold.reason,
+                               short=list(hold.stalled), closure=round(hold.closure, 3),
+                               positions={j: round(v, 3) for j, v in closed.state.as_dict().items()
+                                          if j in grasp.closed_map()})
+        if ctx.recorder is not None:
             shot = ctx.client.capture(robot.camera.name)
             ctx.recorder.save_image("handover_closed", shot.rgb, shot.depth)
         if not hold.held:
@@ -181,6 +169,69 @@ class Handover(SkillBehaviour):
         if failure is not None:
             return Failed(failure.cause, failure.message + left_note, failure.evidence)
         return Done(feedback=feedback + left_note)
+
+    def _to_handover_pose(self, cancel: threading.Event, kin: Any, plan: Any, T_pre: np.ndarray, near: Any,
+                          q_full: np.ndarray) -> Failed | None:
+        """Both arms to h*: the left carries the object there, the right comes to its pregrasp of f*.
+
+        The held object turns in the gripper when the gripper turns more than it must, so the left arm goes
+        along the straight line and the shortest turn (``actions.straight_carry``) where it can; its last
+        configuration reaches q*'s pose but may be another one, so the right pregrasp is found for it. In
+        order: (1) the left's line, then the right's path, planned before anything moves so that the object
+        does not wait at h* (it creeps there) while it is searched for; (2) the right first, then the left's
+        line with the right at its pregrasp; (3) a planned joint path of both arms to (q*, pregrasp), else one
+        arm after the other (the synchronised 14-DoF search can miss the narrow passage where the hands meet).
+        """
+        ctx = self.context
+        assert ctx is not None
+        speed = self._params.carry_speed
+        what_left, what_right = "left arm to the handover pose", "right arm to the functional pregrasp"
+        grasp = ctx.category.grasp
+
+        def pregrasp(q_left: np.ndarray) -> Any:  # the solution nearest q_right first, then from random references
+            return actions.collision_free_ik(kin, "right", T_pre, plan.q_right, q_full, PREGRASP_IK_TRIES,
+                                             np.random.default_rng(0), allowed=near,
+                                             q_check=kin.model.with_arm(q_full, "left", q_left))
+
+        def run(first: Any, first_what: str, first_along: bool, second: Any, second_what: str,
+                second_along: bool) -> Failed | None:
+            actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
+            for path, what, along in ((first, first_what, first_along), (second, second_what, second_along)):
+                if path is not None:  # None: that arm is there already
+                    failure = actions.execute_path(ctx, path, cancel, what, speed if what == what_left else 1.0,
+                                                   along=along)
+                    if failure is not None:
+                        return failure
+            return None
+
+        start = actions.start_state(ctx)
+        line = actions.straight_carry(kin, start, "left", plan.q_left, near)
+        actions.record_line(ctx, what_left, line)
+        if line.found and (pre := pregrasp(line.path[-1])) is not None:
+            after = {**start, **actions.arm_goal(ctx, "left", line.path[-1])}
+            right = actions.plan_joints(ctx, actions.arm_goal(ctx, "right", pre.q), what_right, allowed=near,
+                                        start=after)
+            if not isinstance(right, Failed):
+                return run(line, f"{what_left} (straight)", True, right, what_right, False)
+            actions.record_line(ctx, f"{what_right} after the line", right)
+        pre = pregrasp(plan.q_left)
+        if pre is None:
+            return Failed("ik_failed", f"functional pregrasp at the handover: no collision-free IK solution in "
+                          f"{PREGRASP_IK_TRIES} tries")
+        left_goal, right_goal = actions.arm_goal(ctx, "left", plan.q_left), actions.arm_goal(ctx, "right", pre.q)
+        right = actions.plan_joints(ctx, right_goal, what_right, allowed=near)
+        if not isinstance(right, Failed):
+            line = actions.straight_carry(kin, {**start, **right_goal}, "left", plan.q_left, near)
+            actions.record_line(ctx, f"{what_left} after the right arm", line)
+            if line.found:
+                return run(right, what_right, False, line, f"{what_left} (straight)", True)
+        actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
+        failure = actions.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
+                                      allowed=near, speed=speed)
+        if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
+            failure = (actions.move_joints(ctx, left_goal, cancel, what_left, allowed=near, speed=speed)
+                       or actions.move_joints(ctx, right_goal, cancel, what_right, allowed=near))
+        return failure
 
     def _left_away(self, cancel: threading.Event, kin: Any, T_world_left: np.ndarray, T_world_object: np.ndarray,
                    reg: Any) -> Failed | None:

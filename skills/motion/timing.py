@@ -103,6 +103,20 @@ def _limits(joint_names: Sequence[str], limits: Mapping[str, JointLimit], p: Tim
             np.array([x.lower for x in lim]), np.array([x.upper for x in lim]))
 
 
+def _checked(path: np.ndarray, joint_names: Sequence[str], limits: Mapping[str, JointLimit], params: TimingParams
+             ) -> tuple[np.ndarray, tuple[str, ...], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """The path as a float array, the joint names and their limits; InvalidInput for a malformed path,
+    unknown joints or waypoints outside the position limits."""
+    path = np.asarray(path, dtype=float)
+    names = tuple(joint_names)
+    if path.ndim != 2 or path.shape[0] < 1 or path.shape[1] != len(names) or not np.all(np.isfinite(path)):
+        raise InvalidInput(f"path must be a finite (N>=1, {len(names)}) array, got shape {path.shape}")
+    lim = _limits(names, limits, params)
+    if np.any(path < lim[3] - 1e-9) or np.any(path > lim[4] + 1e-9):
+        raise InvalidInput("path has waypoints outside the joint position limits")
+    return path, names, lim
+
+
 def _blend_velocities(path: np.ndarray, durations: np.ndarray, vmax: np.ndarray, fraction: float) -> np.ndarray:
     """Per-waypoint velocities (N, J) [rad/s]: zero at the ends and where a joint reverses."""
     v = np.zeros_like(path)
@@ -166,13 +180,7 @@ def time_path(path: np.ndarray, joint_names: Sequence[str], limits: Mapping[str,
     """
     t0 = time.perf_counter()
     params = params or TimingParams()
-    path = np.asarray(path, dtype=float)
-    names = tuple(joint_names)
-    if path.ndim != 2 or path.shape[0] < 1 or path.shape[1] != len(names) or not np.all(np.isfinite(path)):
-        raise InvalidInput(f"path must be a finite (N>=1, {len(names)}) array, got shape {path.shape}")
-    vmax, amax, jmax, lo, hi = _limits(names, limits, params)
-    if np.any(path < lo - 1e-9) or np.any(path > hi + 1e-9):
-        raise InvalidInput("path has waypoints outside the joint position limits")
+    path, names, (vmax, amax, jmax, lo, hi) = _checked(path, joint_names, limits, params)
     if len(path) == 1:
         path = np.vstack([path, path])
     zero = np.zeros_like(path)
@@ -216,3 +224,64 @@ def sample_segments(segs: Sequence[Trajectory | None], path: np.ndarray, names: 
     pos[-1], vel[-1], acc[-1] = path[-1], 0.0, 0.0
     return TimedTrajectory(names, times, pos, vel, acc)
 
+
+
+def time_along(path: np.ndarray, joint_names: Sequence[str], limits: Mapping[str, JointLimit],
+               params: TimingParams | None = None, samples: int = 400) -> TimingResult:
+    """Time a dense path (a Cartesian line's IK steps) as one motion along it, without stopping at its waypoints.
+
+    The joints follow a cubic spline through the waypoints, parametrised by the joint-space distance s, and one
+    jerk-limited ruckig profile drives s from 0 to its end at rest: ``q(t) = spline(s(t))``. The profile's own
+    limits keep every joint within its velocity and acceleration limits (``q' s_dot`` and
+    ``q'' s_dot^2 + q' s_ddot``) and its jerk term ``q' s_dddot`` within half the joint's; ``velocity_scale``
+    and the other scales apply as in :func:`time_path`. Between waypoints the spline leaves the piecewise-linear
+    path by less than a step (check the result against the collision model where that matters).
+
+    Returns:
+        TimingResult (``segment_durations_s`` has the one duration).
+
+    Raises:
+        InvalidInput: malformed path, unknown joints, or waypoints outside the position limits.
+    """
+    from scipy.interpolate import CubicSpline
+
+    t0 = time.perf_counter()
+    params = params or TimingParams()
+    path, names, (vmax, amax, jmax, lo, hi) = _checked(path, joint_names, limits, params)
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(path, axis=0), axis=1) > 1e-9])
+    path = path[keep]
+    if len(path) < 3:  # nothing to pass through: one straight segment
+        return time_path(path, names, limits, params)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    spline = CubicSpline(s, path, bc_type="natural")
+    grid = np.linspace(0.0, s[-1], samples)
+    d1 = np.max(np.abs(spline(grid, 1)), axis=0) + 1e-12
+    d2 = np.max(np.abs(spline(grid, 2)), axis=0)
+    v_s = float(np.min(vmax / d1))
+    # leave half the acceleration for the path's own acceleration: q'' v_s^2 <= amax / 2
+    with np.errstate(divide="ignore"):
+        v_s = min(v_s, float(np.min(np.sqrt(0.5 * amax / np.maximum(d2, 1e-12)))))
+    a_s = float(np.min((amax - d2 * v_s ** 2) / d1))
+    j_s = float(np.min(0.5 * jmax / d1))
+    otg = Ruckig(1)
+    inp = InputParameter(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [float(s[-1])], [0.0], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v_s], [a_s], [j_s]
+    traj = Trajectory(1)
+    res = otg.calculate(inp, traj)
+    if res not in (Result.Working, Result.Finished):
+        return TimingResult(False, None, f"ruckig failed on the path profile: {res}", time.perf_counter() - t0,
+                            np.zeros(1))
+    total = float(traj.duration)
+    times = np.arange(0.0, total, 1.0 / params.rate_hz)
+    if total - times[-1] > 1e-9:
+        times = np.append(times, total)
+    prof = np.array([traj.at_time(float(t)) for t in times])[:, :, 0]  # (N, 3): s, s_dot, s_ddot
+    sp = np.clip(prof[:, 0], 0.0, s[-1])
+    pos = np.clip(spline(sp), lo, hi)
+    vel = spline(sp, 1) * prof[:, 1:2]
+    acc = spline(sp, 2) * prof[:, 1:2] ** 2 + spline(sp, 1) * prof[:, 2:3]
+    pos[-1], vel[-1], acc[-1] = path[-1], 0.0, 0.0
+    return TimingResult(True, TimedTrajectory(names, times, pos, vel, acc), "", time.perf_counter() - t0,
+                        np.array([total]))

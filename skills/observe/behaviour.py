@@ -49,8 +49,7 @@ class Observe(SkillBehaviour):
                           {"candidates_tried": view.candidates_tried}, components)
         # the object is held: as gently as the handover leaf carries it (skills.handover.carry_speed)
         carry = ctx.tree.skill_params("handover", HandoverLeafParams).carry_speed
-        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", view.q_left), cancel, "to the view pose",
-                                      speed=carry)
+        failure = actions.carry(ctx, "left", view.q_left, cancel, "to the view pose", speed=carry)
         kin.collision.set_held_object(None)
         if failure:
             return Failed(failure.cause, failure.message, failure.evidence, components)

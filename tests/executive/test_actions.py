@@ -26,3 +26,67 @@ def test_carrying_speed_scales_the_limits_and_slows_the_motion() -> None:
     assert slow.trajectory.times_s[-1] > 1.5 * full.trajectory.times_s[-1]
     with pytest.raises(ValueError):
         scaled_limits(limits, 0.0)
+
+
+def _down(p: list[float]) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T[:3, 3] = p
+    return T
+
+
+def _turned(angle_rad: float, axis: int, p: list[float]) -> np.ndarray:
+    c, s = np.cos(angle_rad), np.sin(angle_rad)
+    R = np.eye(3)
+    i, j = [k for k in range(3) if k != axis]
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    T = _down(p)
+    T[:3, :3] = T[:3, :3] @ R
+    return T
+
+
+def test_the_straight_carry_turns_the_gripper_no_more_than_it_must() -> None:
+    import pinocchio as pin
+
+    from executive.blackboard.actions import Kinematics, straight_carry
+    from skills.kinematics.collision import CollisionModel
+    from skills.kinematics.model import RobotModel
+    from skills.motion.timing import time_along
+
+    cfg = load_robot_config()
+    model = RobotModel.from_config(cfg)
+    cm = CollisionModel(model)
+    cm.set_held_object(0.06, np.array([0.0, 0.0, 0.05]))
+    kin = Kinematics(model, cm)
+    a = model.ik("left", _down([0.5, 0.2, 1.0]))
+    b = model.ik("left", _turned(np.radians(-80.0), 0, [0.45, 0.15, 1.1]), q_ref=a.q)
+    assert a.found and b.found
+    q_a = model.with_arm(model.home, "left", a.q)
+    start = dict(zip(model.joint_names, q_a.tolist(), strict=True))
+    line = straight_carry(kin, start, "left", b.q)
+    assert line.found, line.reason
+    ee = model.default_frame("left")
+    T_goal = model.fk(model.with_arm(q_a, "left", b.q), ee)
+    poses = [model.fk(model.with_arm(q_a, "left", q), ee) for q in line.path]
+    np.testing.assert_allclose(poses[-1][:3, 3], T_goal[:3, 3], atol=1e-3)  # the same tool pose as q_goal
+    turn = sum(np.linalg.norm(pin.log3(A[:3, :3].T @ B[:3, :3])) for A, B in zip(poses[:-1], poses[1:], strict=True))
+    direct = np.linalg.norm(pin.log3(poses[0][:3, :3].T @ poses[-1][:3, :3]))
+    assert np.degrees(direct) == pytest.approx(80.0, abs=1.0)
+    assert turn < 1.02 * direct  # the shortest rotation, no detour
+    travel = sum(np.linalg.norm(B[:3, 3] - A[:3, 3]) for A, B in zip(poses[:-1], poses[1:], strict=True))
+    assert travel < 1.02 * np.linalg.norm(poses[-1][:3, 3] - poses[0][:3, 3])
+    steps = len(line.path) - 1
+    assert np.degrees(direct) / steps <= 5.0 + 1e-3  # CARRY_STEP_DEG
+    assert all(cm.is_free(model.with_arm(q_a, "left", q)) for q in line.path)
+    # timed as one motion along it, not stopping at each step: faster than stopping, and close to the checked line
+    limits = scaled_limits(dict(cfg.limits), 0.5)
+    stops = time_path(line.path, line.joint_names, limits)
+    along = time_along(line.path, line.joint_names, limits)
+    assert along.found and stops.found
+    assert along.trajectory.times_s[-1] < 0.5 * stops.trajectory.times_s[-1]
+    gap = [np.min(np.linalg.norm(line.path - p, axis=1)) for p in along.trajectory.positions]
+    assert max(gap) <= np.max(np.linalg.norm(np.diff(line.path, axis=0), axis=1))  # never a step off the line
+    # a line through an obstacle is not taken (the caller plans a joint path instead)
+    mid = 0.5 * (poses[0][:3, 3] + poses[-1][:3, 3])
+    cm.set_static_points(mid + np.random.default_rng(0).normal(0.0, 0.01, (200, 3)))
+    assert not straight_carry(kin, start, "left", b.q).found

@@ -45,8 +45,15 @@ def test_bench_planning_times_every_component_of_one_scene(tmp_path: Path) -> No
         if carry["found"]:
             assert carry["method"] in ("straight", "rrt_connect")
             assert carry["object_travel_m"] >= carry["direct_m"] - 1e-6  # no path is shorter than the direct line
+            assert carry["gripper_turn_deg"] >= carry["direct_turn_deg"] - 1e-6  # nor turns less than directly
+        line = carry["line"]  # the left arm alone along the straight line and the shortest turn
+        if line["found"]:
+            assert line["object_travel_m"] >= carry["direct_m"] - 1e-6
+            assert line["gripper_turn_deg"] == pytest.approx(carry["direct_turn_deg"], rel=0.05, abs=0.5)
+        else:
+            assert line["reason"]
         c = report["carry_motion"]
-        assert c["of"] == 1 and c["planned"] == int(carry["found"])
+        assert c["of"] == 1 and c["planned"] == int(carry["found"]) and c["line"]["free"] == int(line["found"])
 
 
 @pytest.mark.parametrize("args", [["--repeat", "0"], ["--category", "teapot"], ["--instance", "purple"]])

@@ -114,3 +114,40 @@ def test_a_start_touching_the_table_can_be_fixed() -> None:
     np.testing.assert_allclose(fixed.path[0], q_touch[idx])
     assert cm.is_free(MODEL.with_arm(q_touch, "left", fixed.path[1]))
     assert np.max(np.abs(fixed.path[1] - fixed.path[0])) <= 0.05 + 1e-12
+
+
+def test_the_swivel_line_moves_the_elbow_out_of_the_way_where_tracking_ik_cannot() -> None:
+    import pinocchio as pin
+
+    from skills.motion.cartesian import interpolate_pose, swivel_line
+
+    # a spray bottle held at the view pose in front of the camera, carried to a handover pose 0.13 m lower and
+    # 110 deg turned (a bench planning scene): tracking IK drives the forearm into the table on the way
+    cm = CollisionModel(MODEL)
+    cm.set_held_object(0.078, np.array([0.023, 0.052, 0.019]))
+    q0 = MODEL.with_arm(MODEL.full_q(None), "left", np.array([0.535, 0.9176, -0.2202, 1.2803, -0.46, 1.6837, 0.0887]))
+    for joint, value in MODEL.cfg.hand_preset("left", "closed").items():  # closed on the bottle
+        q0[MODEL.index[joint]] = value
+    q_goal = MODEL.with_arm(q0, "left", np.array([-1.7514, -1.2892, 2.2893, 1.8916, 1.7077, -1.5848, -2.1864]))
+    assert cm.is_free(q0) and cm.is_free(q_goal)
+    T_a, T_b = MODEL.fk(q0, "left_ee"), MODEL.fk(q_goal, "left_ee")
+    tracking = linear_approach(MODEL, "left", q0, T_b, steps=23, collision=cm)
+    assert not tracking.found and "world: left_arm_link5" in tracking.reason
+    flat = swivel_line(MODEL, "left", q0, T_b, steps=23, collision=cm)
+    assert not flat.found  # the straight line itself leaves the forearm no room over the table ...
+    res = swivel_line(MODEL, "left", q0, T_b, steps=23, collision=cm, lift_m=0.1)
+    assert res.found, res.reason  # ... 10 cm higher at its middle it does
+    assert res.method == "swivel_line" and res.path.shape == (24, 7)
+    np.testing.assert_allclose(res.path[0], q0[MODEL.group_indices("left")])
+    for k, q in enumerate(res.path):  # every waypoint on the (lifted) line, turning along the shortest rotation
+        T = MODEL.fk(MODEL.with_arm(q0, "left", q), "left_ee")
+        T_k = interpolate_pose(T_a, T_b, k / 23)
+        T_k[2, 3] += 0.4 * (k / 23) * (1 - k / 23)
+        np.testing.assert_allclose(T[:3, 3], T_k[:3, 3], atol=1e-3)
+        assert np.linalg.norm(pin.log3(T[:3, :3].T @ T_k[:3, :3])) < np.radians(0.5)
+    steps = np.diff(res.path, axis=0)
+    assert np.max(np.abs(steps)) <= 0.25 + 1e-9
+    assert np.max(np.abs(np.diff(steps, axis=0))) < 0.03  # smoothed: no staircase of elbow swivels
+    idx = MODEL.group_indices("left")
+    bad, _ = _dense_check(cm, q0, idx, res.path, joint_resolution(cm, ["left"], 0.01))
+    assert bad == 0

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from skills.errors import InvalidInput
 from skills.kinematics.robot_config import load_robot_config
-from skills.motion.timing import TimingParams, time_path
+from skills.motion.timing import TimedTrajectory, TimingParams, TimingResult, time_along, time_path
 
 CFG = load_robot_config()
 LEFT = CFG.groups["left_arm"]
@@ -23,14 +23,9 @@ def _limits(names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
             np.array([x.lower for x in lim]), np.array([x.upper for x in lim]))
 
 
-@settings(max_examples=40, deadline=None, derandomize=True)
-@given(st.integers(0, 2**31 - 1), st.integers(2, 5), st.booleans(), st.booleans())
-def test_timed_trajectory_respects_limits_and_reaches_the_goal(seed: int, n: int, both: bool, blend: bool) -> None:
-    names = BOTH if both else LEFT
-    vmax, amax, lo, hi = _limits(names)
-    rng = np.random.default_rng(seed)
-    path = rng.uniform(lo * 0.8, hi * 0.8, (n, len(names)))
-    res = time_path(path, names, CFG.limits, TimingParams(blend=blend))
+def _within_limits(res: TimingResult, names: tuple[str, ...]) -> TimedTrajectory:
+    """The found trajectory, its times increasing and its velocities, accelerations and jerks within the limits."""
+    vmax, amax, _, _ = _limits(names)
     assert res.found, res.reason
     tr = res.trajectory
     assert tr is not None and tr.velocities is not None and tr.accelerations is not None
@@ -39,6 +34,18 @@ def test_timed_trajectory_respects_limits_and_reaches_the_goal(seed: int, n: int
     assert np.all(np.abs(tr.accelerations) <= amax * (1 + TOL) + 1e-6)
     jerk = np.diff(tr.accelerations, axis=0) / np.diff(tr.times_s)[:, None]  # mean jerk per interval
     assert np.all(np.abs(jerk) <= np.array([CFG.limits[j].jerk for j in names]) * (1 + TOL) + 1e-6)
+    return tr
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.integers(0, 2**31 - 1), st.integers(2, 5), st.booleans(), st.booleans())
+def test_timed_trajectory_respects_limits_and_reaches_the_goal(seed: int, n: int, both: bool, blend: bool) -> None:
+    names = BOTH if both else LEFT
+    _, _, lo, hi = _limits(names)
+    rng = np.random.default_rng(seed)
+    path = rng.uniform(lo * 0.8, hi * 0.8, (n, len(names)))
+    res = time_path(path, names, CFG.limits, TimingParams(blend=blend))
+    tr = _within_limits(res, names)
     np.testing.assert_allclose(tr.positions[0], path[0], atol=1e-9)
     np.testing.assert_allclose(tr.positions[-1], path[-1], atol=1e-9)
     assert np.all(tr.positions >= lo - 1e-6) or blend  # zero-velocity segments stay inside the hull
@@ -84,3 +91,27 @@ def test_limits_scale_and_bad_input() -> None:
         time_path(path, ("nope",) * 7, CFG.limits)
     with pytest.raises(InvalidInput):
         TimingParams(velocity_scale=0.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_dense_path_timed_along_it_passes_its_waypoints_within_the_limits(seed: int) -> None:
+    _, _, lo, hi = _limits(LEFT)
+    rng = np.random.default_rng(seed)
+    a, b = rng.uniform(lo * 0.5, hi * 0.5, (2, 7))
+    s = np.linspace(0.0, 1.0, 25)[:, None]
+    path = a + s * (b - a) + 0.05 * np.sin(np.pi * s) * rng.normal(0.0, 1.0, 7)  # a gently bent dense line
+    tr = _within_limits(time_along(path, LEFT, CFG.limits), LEFT)
+    np.testing.assert_allclose(tr.positions[0], path[0], atol=1e-9)
+    np.testing.assert_allclose(tr.positions[-1], path[-1], atol=1e-9)
+    np.testing.assert_allclose(tr.velocities[0], 0.0, atol=1e-9)
+    # it passes through every waypoint (within a sample's motion) and never stops on the way
+    step = np.max(np.abs(tr.velocities), axis=0) / 100.0
+    for p in path:
+        assert np.min(np.max(np.abs(tr.positions - p) / (step + 1e-9), axis=1)) <= 1.0 + 1e-6
+    speed = np.linalg.norm(tr.velocities, axis=1)
+    middle = (tr.times_s > 0.2 * tr.times_s[-1]) & (tr.times_s < 0.8 * tr.times_s[-1])
+    assert speed[middle].min() > 0.3 * speed.max()
+    # faster than stopping at every waypoint
+    assert tr.duration_s < 0.5 * time_path(path, LEFT, CFG.limits).trajectory.duration_s
+    dv = np.diff(tr.positions, axis=0) / np.diff(tr.times_s)[:, None]  # the velocities are those of the positions
+    np.testing.assert_allclose(dv, 0.5 * (tr.velocities[1:] + tr.velocities[:-1]), atol=1e-3)
