@@ -452,7 +452,8 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
     had closed on the other hand), so the hand squeezes again: fingers that stop short now hold the object,
     the only thing left between them, unless the camera sees through where ``T_palm_object`` (the object in
     the palm frame) puts it (fingers can also stop on each other). Fingers that close fully may still wrap a
-    thin handle: then the camera must see the object there.
+    thin handle: then the camera must see the object there. The grasp's hold joints (the spray bottle's
+    thumb) closing fully mean the hand holds nothing, whatever else the camera sees there.
 
     Returns:
         (failure or None, feedback for a hold).
@@ -470,9 +471,15 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
     seen = object_evidence(ctx, q, "right", frame, registration, T_world_palm @ T_palm_object, tol_m,
                            robot.table.top_z + 0.01)
     view = f"{seen.seen} points seen" if seen.present else "not seen where expected"
+    loose = [j for j in grasp.hold_joints if j not in after.stalled]
+    if loose:  # the thumb closed fully: nothing is between it and the fingers, whatever the camera sees there (a
+        # bottle fallen upright right below the hand, the right wrist: two false successes in traced runs)
+        return Failed("object_dropped", f"the right hand lost the object: {', '.join(loose)} closed on nothing "
+                      f"({after.reason}; {seen.describe()})", {"closure": after.closure, "points": seen.seen,
+                                                              "seen_through": seen.seen_through}), ""
     if after.held and not seen.gone:
         return None, f"functional grasp held ({after.reason}; {view})"
-    if seen.present:
+    if seen.present:  # fingers that closed fully may wrap a thin handle (a category without hold joints)
         return None, f"functional grasp held (the fingers wrap it fully; {view})"
     return Failed("object_dropped", f"the right hand lost the object: {after.reason}, and the camera does "
                   f"not see it in the hand ({seen.describe()})",

@@ -153,6 +153,12 @@ class Handover(SkillBehaviour):
         if not hold.held:
             return self._back_off(cancel, f_star, touch, near, True, f"right hand closed on nothing: {hold.reason}",
                                   {"closure": hold.closure})
+        # fingers around the handle without the thumb against it do not carry the object once the left hand
+        # lets go: back off while the left hand still holds it (the tree measures it again and retries)
+        loose = [j for j in grasp.hold_joints if j not in hold.stalled]
+        if loose:
+            return self._back_off(cancel, f_star, touch, near, True, f"right hand closed with {', '.join(loose)} on "
+                                  f"nothing: it would not hold the object ({hold.reason})", {"closure": hold.closure})
         # where the object sits in the right hand: the left hand's last estimate, seen from the right palm
         q_closed = actions.measured_q(ctx)
         T_world_left = kin.model.fk(q_closed, robot.frames["left_ee"])

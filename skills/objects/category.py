@@ -13,6 +13,7 @@
       open: [...]                       # pregrasp finger positions [rad]
       closed: [...]                     # functional grasp finger targets [rad] (fingers stall on contact)
       max_effort_nm: [...]              # per joint
+      hold_joints: [...]                # optional: joints that must stop short of ``closed`` for the grasp to hold
     supportive_gripper: {width_min_m: a, width_max_m: b}   # object widths the left gripper may close on
     perception: {extent_min_m: [l, m, s], extent_max_m: [l, m, s]}  # sorted extents of the object [m]
 """
@@ -32,6 +33,7 @@ from skills.objects.instance import CATEGORIES, Instance, load_instance
 CATEGORIES_ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"
 _TOP = {"category", "canonical", "functional_grasp", "supportive_gripper", "perception"}
 _GRASP = {"frame", "xyz", "quat_xyzw", "pregrasp_offset_m", "joints", "open", "closed", "max_effort_nm"}
+_GRASP_OPTIONAL = {"hold_joints"}
 _GRIPPER = {"width_min_m", "width_max_m"}
 _PERCEPTION = {"extent_min_m", "extent_max_m"}
 
@@ -47,6 +49,7 @@ class FunctionalGrasp:
     open_positions: np.ndarray  # (n,) [rad]
     closed_positions: np.ndarray  # (n,) [rad]
     max_effort_nm: np.ndarray  # (n,) [N m]
+    hold_joints: tuple[str, ...] = ()  # must stop short of their closed targets (on the object) for a hold
 
     def T_object_pregrasp(self) -> np.ndarray:
         """The pregrasp pose of the palm frame in the object frame (4x4)."""
@@ -134,11 +137,18 @@ def _array(where: str, value: Any, n: int) -> np.ndarray:
 
 
 def _grasp(where: str, data: Any) -> FunctionalGrasp:
-    g = _keys(where, data, _GRASP)
+    optional = {k: data.pop(k) for k in _GRASP_OPTIONAL if isinstance(data, dict) and k in data}
+    try:
+        g = _keys(where, data, _GRASP)
+    except ConfigError as e:
+        raise ConfigError(f"{e} (optional: {sorted(_GRASP_OPTIONAL)})") from None
     joints = tuple(str(j) for j in g["joints"] or ())
     n = len(joints)
     if n == 0:
         raise ConfigError(f"{where}.joints: expected the right_hand joint names")
+    hold = tuple(str(j) for j in optional.get("hold_joints") or ())
+    if set(hold) - set(joints):
+        raise ConfigError(f"{where}.hold_joints: {sorted(set(hold) - set(joints))} not among its joints")
     quat = _array(f"{where}.quat_xyzw", g["quat_xyzw"], 4)
     if abs(float(np.linalg.norm(quat)) - 1.0) > 1e-3:
         raise ConfigError(f"{where}.quat_xyzw: not a unit quaternion (norm {np.linalg.norm(quat):.4f})")
@@ -150,6 +160,7 @@ def _grasp(where: str, data: Any) -> FunctionalGrasp:
         open_positions=_array(f"{where}.open", g["open"], n),
         closed_positions=_array(f"{where}.closed", g["closed"], n),
         max_effort_nm=_array(f"{where}.max_effort_nm", g["max_effort_nm"], n),
+        hold_joints=hold,
     )
 
 

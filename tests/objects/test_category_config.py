@@ -94,3 +94,16 @@ def test_functional_grasp_targets_lie_within_the_hand_joint_limits(category: str
     for targets in (grasp.open_map(), grasp.closed_map()):
         for joint, q in targets.items():
             assert limits[joint].lower <= q <= limits[joint].upper, (joint, q)
+
+
+def test_hold_joints_are_optional_and_must_be_grasp_joints(tmp_path: Path) -> None:
+    assert load_category("spray_bottle").grasp.hold_joints == ("right_thumb_joint0",)  # the thumb on the handle
+    path = _copy(tmp_path, "spray_bottle")
+    good = yaml.safe_load(path.read_text())
+    without = dict(good, functional_grasp={k: v for k, v in good["functional_grasp"].items() if k != "hold_joints"})
+    path.write_text(yaml.safe_dump(without))
+    assert load_category("spray_bottle", root=tmp_path).grasp.hold_joints == ()
+    bad = dict(good, functional_grasp=dict(good["functional_grasp"], hold_joints=["left_finger_a_joint1"]))
+    path.write_text(yaml.safe_dump(bad))
+    with pytest.raises(ConfigError, match=r"hold_joints: \['left_finger_a_joint1'\] not among its joints"):
+        load_category("spray_bottle", root=tmp_path)
