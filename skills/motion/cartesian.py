@@ -100,7 +100,8 @@ def swivel_line(model: RobotModel, arm: str, q_start: FullConfig, T_world_goal: 
         model / arm / q_start / T_world_goal / steps / collision / allowed / max_joint_step_rad: as in
             :func:`linear_approach` (the other joints stay at ``q_start``).
         swivel_step_deg: grid of elbow swivel angles [deg].
-        layer_size: collision-free solutions kept per step (the cheapest to reach first).
+        layer_size: collision-free solutions kept per step (the cheapest to reach first; at most four times as
+            many are checked).
         edge_retries: how many times a path whose edge collides (checked at 1 cm of motion) is searched again
             without that edge.
         lift_m: the line bulges up by this much at its middle (a parabola over the line, world z) [m]: where
@@ -148,8 +149,8 @@ def swivel_line(model: RobotModel, arm: str, q_start: FullConfig, T_world_goal: 
         step_cost = np.where(near, cost[:, None] + np.linalg.norm(prev[:, None, :] - qs[None, :, :], axis=2), np.inf)
         best = step_cost.min(axis=0)
         keep: list[int] = []
-        for j in np.argsort(best):
-            if not np.isfinite(best[j]) or len(keep) >= layer_size:
+        for checked, j in enumerate(np.argsort(best)):  # at most 4 x layer_size collision checks per step
+            if not np.isfinite(best[j]) or len(keep) >= layer_size or checked >= 4 * layer_size:
                 break
             if collision is None or collision.is_free(model.with_arm(q_full, arm, qs[j]), allowed):
                 keep.append(int(j))
