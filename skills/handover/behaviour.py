@@ -199,13 +199,11 @@ class Handover(SkillBehaviour):
                                              np.random.default_rng(0), allowed=near,
                                              q_check=kin.model.with_arm(q_full, "left", q_left))
 
-        def run(first: Any, first_what: str, first_along: bool, second: Any, second_what: str,
-                second_along: bool) -> Failed | None:
+        def run(*moves: tuple[Any, str, bool, float]) -> Failed | None:  # (path, what, along it, speed) in turn
             actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
-            for path, what, along in ((first, first_what, first_along), (second, second_what, second_along)):
+            for path, what, along, share in moves:
                 if path is not None:  # None: that arm is there already
-                    failure = actions.execute_path(ctx, path, cancel, what, speed if what == what_left else 1.0,
-                                                   along=along)
+                    failure = actions.execute_path(ctx, path, cancel, what, share, along=along)
                     if failure is not None:
                         return failure
             return None
@@ -218,7 +216,7 @@ class Handover(SkillBehaviour):
             right = actions.plan_joints(ctx, actions.arm_goal(ctx, "right", pre.q), what_right, allowed=near,
                                         start=after)
             if not isinstance(right, Failed):
-                return run(line, f"{what_left} (straight)", True, right, what_right, False)
+                return run((line, f"{what_left} (straight)", True, speed), (right, what_right, False, 1.0))
             actions.record_line(ctx, f"{what_right} after the line", right)
         pre = pregrasp(plan.q_left)
         if pre is None:
@@ -230,7 +228,7 @@ class Handover(SkillBehaviour):
             line = actions.straight_carry(kin, {**start, **right_goal}, "left", plan.q_left, near)
             actions.record_line(ctx, f"{what_left} after the right arm", line)
             if line.found:
-                return run(right, what_right, False, line, f"{what_left} (straight)", True)
+                return run((right, what_right, False, 1.0), (line, f"{what_left} (straight)", True, speed))
         actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
         failure = actions.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
                                       allowed=near, speed=speed)
