@@ -329,7 +329,9 @@ def scaled_limits(limits: dict[str, Any], speed: float) -> dict[str, Any]:
 def straight_carry(kin: Kinematics, start: dict[str, float], arm: str, q_goal_arm: np.ndarray,
                    allowed: tuple[Any, ...] = ()) -> Any:
     """The held object's carry from ``start`` to where ``q_goal_arm`` puts the tool, along the straight line and
-    the shortest rotation (IK per step, every edge checked against the collision model, which holds the object).
+    the shortest rotation (closed-form IK per step over the elbow swivels, every edge checked against the
+    collision model, which holds the object: :func:`skills.motion.cartesian.swivel_line`), over lines that
+    bulge up by ``CARRY_LIFTS_M`` in turn where the straight one is blocked.
 
     A held object turns in the gripper when the gripper turns more than it must: planned joint-space paths
     between the view pose and the handover pose turned the left gripper 275 deg median for a 100 deg change of
@@ -340,6 +342,7 @@ def straight_carry(kin: Kinematics, start: dict[str, float], arm: str, q_goal_ar
         or is blocked); its last configuration reaches the same tool pose as ``q_goal_arm`` but may differ from
         it (the elbow moves as the line needs, and q* came from another search).
     """
+    import dataclasses
     import math
 
     from skills.motion.cartesian import swivel_line
@@ -350,14 +353,16 @@ def straight_carry(kin: Kinematics, start: dict[str, float], arm: str, q_goal_ar
     T_a = model.fk(q_start, frame)
     T_b = model.fk(model.with_arm(q_start, arm, q_goal_arm), frame)
     angle = float(np.linalg.norm(_log3(T_a[:3, :3].T @ T_b[:3, :3])))
-    line = None
+    line, seconds = None, 0.0
     for lift in CARRY_LIFTS_M:  # where the forearm would pass through the table, over a higher line
         steps = max(2, math.ceil(max((float(np.linalg.norm(T_b[:3, 3] - T_a[:3, 3])) + 2.0 * lift) / CARRY_STEP_M,
                                      math.degrees(angle) / CARRY_STEP_DEG)))
         line = swivel_line(model, arm, start, T_b, steps=steps, collision=kin.collision, allowed=allowed, lift_m=lift)
+        seconds += line.seconds
         if line.found:
             break
-    return line
+    assert line is not None
+    return dataclasses.replace(line, seconds=seconds)  # every line searched
 
 
 def carry(ctx: SkillContext, arm: str, q_goal_arm: np.ndarray, cancel: threading.Event, what: str,
