@@ -255,8 +255,10 @@ def run_category(name: str, yaws: tuple[float, ...], seed: int, repeat: int, kin
 
 
 def carry_stats(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """How many carries were planned, their planning seconds, and the held object's travel over the direct
-    distance between its two places (along the planned path, and along the straight joint segment)."""
+    """How many carries were planned, their planning seconds, the held object's travel over the direct
+    distance between its two places (along the planned path, and along the straight joint segment) and the
+    gripper's turn over its direct rotation; and for the straight line (``line``): how often it was free,
+    its travel and turn over the direct ones, and why it was refused."""
     tried = [r for r in rows if "found" in r]
     done = [r for r in tried if r["found"]]
     return {"planned": len(done), "of": len(tried), "skipped": sum(1 for r in rows if "skipped" in r),

@@ -476,7 +476,7 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
     seen = object_evidence(ctx, q, "right", frame, registration, T_world_palm @ T_palm_object, tol_m,
                            robot.table.top_z + 0.01)
     view = f"{seen.seen} points seen" if seen.present else "not seen where expected"
-    loose = [j for j in grasp.hold_joints if j not in after.stalled]
+    loose = after.loose(grasp.hold_joints)
     if loose:  # the thumb closed fully: nothing is between it and the fingers, whatever the camera sees there (a
         # bottle fallen upright right below the hand, the right wrist: two false successes in traced runs)
         return Failed("object_dropped", f"the right hand lost the object: {', '.join(loose)} closed on nothing "

@@ -37,6 +37,10 @@ class HoldCheck:
     stalled: tuple[str, ...]
     closure: float
 
+    def loose(self, joints: tuple[str, ...]) -> list[str]:
+        """Those of ``joints`` that did not stop short (closed on nothing), e.g. a grasp's hold joints."""
+        return [j for j in joints if j not in self.stalled]
+
 
 def fingers_hold(positions: dict[str, float], open_q: dict[str, float], closed_q: dict[str, float],
                  stalled: tuple[str, ...] = (), max_closure: float = 0.9, min_stalled: int = 2) -> HoldCheck:

@@ -155,7 +155,7 @@ class Handover(SkillBehaviour):
                                   {"closure": hold.closure})
         # fingers around the handle without the thumb against it do not carry the object once the left hand
         # lets go: back off while the left hand still holds it (the tree measures it again and retries)
-        loose = [j for j in grasp.hold_joints if j not in hold.stalled]
+        loose = hold.loose(grasp.hold_joints)
         if loose:
             return self._back_off(cancel, f_star, touch, near, True, f"right hand closed with {', '.join(loose)} on "
                                   f"nothing: it would not hold the object ({hold.reason})", {"closure": hold.closure})

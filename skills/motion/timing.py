@@ -225,7 +225,6 @@ def sample_segments(segs: Sequence[Trajectory | None], path: np.ndarray, names: 
     return TimedTrajectory(names, times, pos, vel, acc)
 
 
-
 def time_along(path: np.ndarray, joint_names: Sequence[str], limits: Mapping[str, JointLimit],
                params: TimingParams | None = None, samples: int = 400) -> TimingResult:
     """Time a dense path (a Cartesian line's IK steps) as one motion along it, without stopping at its waypoints.

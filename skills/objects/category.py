@@ -137,9 +137,10 @@ def _array(where: str, value: Any, n: int) -> np.ndarray:
 
 
 def _grasp(where: str, data: Any) -> FunctionalGrasp:
-    optional = {k: data.pop(k) for k in _GRASP_OPTIONAL if isinstance(data, dict) and k in data}
+    optional = {k: data[k] for k in _GRASP_OPTIONAL if isinstance(data, dict) and k in data}
+    required = {k: v for k, v in data.items() if k not in _GRASP_OPTIONAL} if isinstance(data, dict) else data
     try:
-        g = _keys(where, data, _GRASP)
+        g = _keys(where, required, _GRASP)
     except ConfigError as e:
         raise ConfigError(f"{e} (optional: {sorted(_GRASP_OPTIONAL)})") from None
     joints = tuple(str(j) for j in g["joints"] or ())
