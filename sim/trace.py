@@ -1,7 +1,8 @@
 """Ground-truth trace of a stand-in run, for debugging only (``regrasp sim --debug-trace FILE``).
 
 Writes JSON lines: the object's true pose, its pose in the left gripper's and the right palm's
-frames and what touches it, every ``period_s`` of simulated time, and an ``event`` line for each
+frames, what touches it (and with which robot links), which right-hand links touch left-hand links (fingers
+that stop on the other hand instead of the object), every ``period_s`` of simulated time, and an ``event`` line for each
 trajectory start and hand command. Optionally a third-person image at each hand command and trajectory start. The
 trace only goes to a file: nothing of it reaches the driver's wire or the executive.
 """
@@ -15,6 +16,7 @@ from typing import Any, TextIO
 import numpy as np
 import pybullet as pb
 
+from sim import evaluate as ev
 from sim.object_loader import quat_from_matrix
 
 
@@ -59,12 +61,27 @@ class GroundTruthTrace:
                 out[name] = _pose_json(np.linalg.inv(T_link) @ T)
         rep = b.contacts()
         out["contacts"] = [k for k in ("left_hand", "right_hand", "left_arm", "right_arm", "table", "other") if rep[k]]
+        out["links"] = rep["links"]
+        out["hands_touch"] = self._hands_touch()
         f = T[:3, :3] @ b.object.instance.functional_point + T[:3, 3]
         tip = b.robot.link_pose(cfg.frames["right_index_tip"])[:3, 3]
         palm = b.robot.link_pose(cfg.frames["right_palm_center"])[:3, 3]
         out["tip_mm"] = round(1000 * float(np.linalg.norm(tip - f)), 1)
         out["palm_mm"] = round(1000 * float(np.linalg.norm(palm - f)), 1)
         return out
+
+    def _hands_touch(self) -> list[str]:
+        """Right-hand links touching left-hand links (the fingers of one hand may stop on the other)."""
+        b = self.backend
+        names = {i: n for n, i in b.robot.link_index.items()}
+        pairs = set()
+        for c in pb.getContactPoints(bodyA=b.robot.body, bodyB=b.robot.body, physicsClientId=b.world.client):
+            a, o = names.get(c[3], ""), names.get(c[4], "")
+            if a.startswith(ev.RIGHT_HAND_PREFIXES) and o.startswith(ev.LEFT_HAND_PREFIXES):
+                pairs.add(f"{a}/{o}")
+            elif o.startswith(ev.RIGHT_HAND_PREFIXES) and a.startswith(ev.LEFT_HAND_PREFIXES):
+                pairs.add(f"{o}/{a}")
+        return sorted(pairs)
 
     def after_substep(self) -> None:
         t = self.backend.world.time_s

@@ -31,3 +31,32 @@ def test_debug_trace_writes_object_poses_and_command_events(tmp_path: Path) -> N
     assert np.allclose(last["object"]["p"], T_true[:3, 3], atol=0.01)  # the object still lies where it was
     assert "table" in last["contacts"] and last["tip_mm"] > 100.0
     assert set(last) >= {"t", "object", "in_left_ee", "in_right_palm", "contacts", "tip_mm", "palm_mm"}
+
+
+def test_debug_trace_names_hand_links_that_touch_each_other(tmp_path: Path) -> None:
+    """The fingers of one hand can stop on the other hand instead of the object: the trace names such pairs."""
+    from skills.kinematics.model import RobotModel
+
+    path = tmp_path / "gt.jsonl"
+    with SimBackend(seed=0, debug_trace=str(path)) as b:
+        b.reset_scene({"category": "spray_bottle", "instance": "white", "yaw_deg": 0.0, "seed": 0})
+        model = RobotModel.from_config(b.config)
+        q0 = model.full_q(None)
+        T_left, T_right = model.fk(q0, "left_ee"), model.fk(q0, "right_palm_center")
+        mid = 0.5 * (T_left[:3, 3] + T_right[:3, 3])  # the tool frames 12 cm apart in front of the chest
+        T_left[:3, 3], T_right[:3, 3] = mid + [0.0, 0.06, 0.0], mid - [0.0, 0.06, 0.0]
+        ik_left = model.ik("left", T_left, q_full=q0, rng=np.random.default_rng(0))
+        ik_right = model.ik("right", T_right, q_full=q0, rng=np.random.default_rng(0))
+        assert ik_left.found and ik_right.found
+        b.step(0.2)
+        n_apart = len(path.read_text().splitlines())
+        apart = [json.loads(s) for s in path.read_text().splitlines() if '"event"' not in s][-1]
+        q = dict(zip(model.arm_joint_names("left"), ik_left.q, strict=True))
+        q.update(zip(model.arm_joint_names("right"), ik_right.q, strict=True))
+        b.robot.reset(q)
+        b.step(0.2)
+    together = [json.loads(s) for s in path.read_text().splitlines()[n_apart:]]
+    assert apart["hands_touch"] == [] and apart["links"] == []  # the object lies on the table, hands at home
+    pairs = [p.split("/") for line in together for p in line["hands_touch"]]
+    assert pairs and all(r.startswith("right_") and lf.startswith("left_") for r, lf in pairs)
+    assert ["right_hand_palm", "left_finger_a_distal"] in pairs
