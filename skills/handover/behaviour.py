@@ -146,7 +146,8 @@ class Handover(SkillBehaviour):
             ctx.recorder.event("hand", stage="handover", side="right", held=hold.held, reason=hold.reason,
                                short=list(hold.stalled), closure=round(hold.closure, 3),
                                positions={j: round(v, 3) for j, v in closed.state.as_dict().items()
-                                          if j in grasp.closed_map()})
+                                          if j in grasp.closed_map()},
+                               q={j: round(v, 4) for j, v in actions.measured_q(ctx).items()})
         if ctx.recorder is not None:
             shot = ctx.client.capture(robot.camera.name)
             ctx.recorder.save_image("handover_closed", shot.rgb, shot.depth)
