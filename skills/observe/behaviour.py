@@ -73,4 +73,5 @@ class Observe(SkillBehaviour):
                           components)
         return Done({keys.VIEW: {"T_world_ee": T_world_ee, "view_index": inputs["view_index"]},
                      keys.VIEW_FRAME: frame}, components,
-                    feedback=f"view pose {inputs['view_index']} ({view.candidates_tried} candidates)")
+                    feedback=f"view pose {inputs['view_index']} ({view.candidates_tried} candidates); "
+                             f"{seen.describe()}")
