@@ -1,0 +1,79 @@
+"""The handover report over ground-truth traces: closes on the held object, hand contacts, what followed."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sim.trace_report import handover_closes, main, read_trace, summary
+
+
+def _pose(t: float, contacts: list[str], touch: list[str] | None = None, links: list[str] | None = None) -> dict:
+    line = {"t": t, "contacts": contacts, "links": links or [], "tip_mm": 12.0}
+    if touch is not None:
+        line["hands_touch"] = touch
+    return line
+
+
+def _hand(t: float, side: str, mean: float, contacts: list[str]) -> dict:
+    return {"t": t, "event": "hand", "side": side, "mean_position": mean, "state": _pose(t, contacts, [])}
+
+
+def _write(path: Path, lines: list[dict]) -> Path:
+    path.write_text("".join(json.dumps(x) + "\n" for x in lines))
+    return path
+
+
+def _handover(t0: float, touch: list[str], after_release: list[str], back_off: bool = False) -> list[dict]:
+    """The left hand holds the object; the right hand opens, closes on it, then backs off or the left hand opens."""
+    lines = [_hand(t0 - 1.0, "left", 0.65, ["left_hand"]), _hand(t0, "right", 0.03, ["left_hand"]),
+             _hand(t0 + 1.0, "right", 1.19, ["left_hand"])]
+    lines += [_pose(t0 + 1.0 + 0.1 * k, ["left_hand", "right_hand"], touch, ["right_index_distal"]) for k in range(15)]
+    if back_off:
+        return lines + [_hand(t0 + 3.0, "right", 0.03, ["left_hand", "right_hand"])]
+    lines.append(_hand(t0 + 3.0, "left", -0.15, ["left_hand", "right_hand"]))
+    return lines + [_pose(t0 + 3.0 + 0.5 * k, after_release) for k in range(1, 9)]
+
+
+def test_report_classifies_each_close_on_the_held_object(tmp_path: Path) -> None:
+    pair = "right_ring_distal/left_finger_b_distal"
+    lines = [_hand(0.0, "left", 0.65, ["table"])]  # the supportive grasp closes
+    lines += _handover(10.0, [pair], [], back_off=True)  # fingers on the left finger; the right hand backs off
+    lines += _handover(20.0, [pair], ["table"])  # ... the left opens and the object falls
+    lines += _handover(40.0, [], ["right_hand"])  # clear of the left hand; it hangs in the right hand
+    records = handover_closes(read_trace(_write(tmp_path / "t.jsonl", lines)))
+    assert [r["outcome"] for r in records] == ["backed_off", "fell", "held"]
+    assert records[0]["hands_touch"] == [pair] and records[2]["hands_touch"] == []
+    assert records[0]["right_links"] == ["right_index_distal"]
+    s = summary(records)
+    assert s["closes"] == 3 and s["touching"] == 2
+    assert s["outcomes"]["touching"] == {"backed_off": 1, "fell": 1} and s["outcomes"]["clear"] == {"held": 1}
+    assert s["pairs"] == {pair: 2}
+
+
+def test_report_skips_closes_on_nothing_and_repeated_squeezes(tmp_path: Path) -> None:
+    lines = [_hand(0.0, "right", 0.03, ["table"]), _hand(1.0, "right", 1.19, ["table"])]  # nothing in the left hand
+    lines += _handover(10.0, [], ["right_hand"])
+    lines.append(_hand(12.8, "right", 1.19, ["left_hand", "right_hand"]))  # a squeeze again: not a new close
+    lines.sort(key=lambda x: x["t"])
+    records = handover_closes(read_trace(_write(tmp_path / "t.jsonl", lines)))
+    assert len(records) == 1 and records[0]["t"] == 11.0
+    # an older trace without hand contacts: counted apart
+    old = [{k: v for k, v in x.items() if k != "hands_touch"} for x in _handover(10.0, [], ["right_hand"])]
+    s = summary(handover_closes(read_trace(_write(tmp_path / "old.jsonl", old))))
+    assert s["touching"] == 0 and s["outcomes"]["not_traced"] == {"held": 1}
+
+
+def test_bad_trace_files_give_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"t": 0.0}\nnot json\n')
+    assert main([str(bad)]) == 2
+    assert main([str(tmp_path / "missing.jsonl")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "bad.jsonl:2: not JSON" in err[0] and "no such trace file" in err[1]
+    good = _write(tmp_path / "good.jsonl", _handover(0.0, [], ["right_hand"]))
+    assert main([str(good)]) == 0
+    out = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
+    assert out[-1]["summary"]["closes"] == 1 and out[0]["outcome"] == "held"
