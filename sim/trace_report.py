@@ -6,7 +6,8 @@ For every right-hand close on the object while the left hand holds it (the first
 hand opened), one JSON line: when, which right-hand links touch left-hand links once the fingers settled
 (``hands_touch``: fingers that stopped on the other hand instead of the object), which right-hand links touch
 the object, and what followed — ``backed_off`` (the right hand opened before the left did), ``held`` (the
-object hangs in the right hand ``hold_s`` after the left hand opened, off the table) or ``fell``. Then one
+right hand alone touches the object ``hold_s`` after the left hand opened), ``fell`` (on the table, or touched
+by nothing), ``unclear`` (the left hand still touches it) or ``unknown`` (the trace ends first). Then one
 summary line: how many closes, how many with the hands touching, the outcomes split by that, and the touching
 link pairs. It reads only the trace files; nothing of it reaches the executive.
 """
@@ -52,6 +53,17 @@ def _pose_at(poses: list[dict[str, Any]], t: float) -> dict[str, Any] | None:
     """The last pose line at or before ``t`` (None before the first)."""
     before = [p for p in poses if p["t"] <= t + 1e-9]
     return before[-1] if before else None
+
+
+def _after_release(pose: dict[str, Any] | None) -> str:
+    """``held`` (the right hand alone touches it), ``fell`` (on the table, or touched by nothing), else
+    ``unclear`` (the left hand still touches it)."""
+    contacts = set(pose["contacts"]) if pose is not None else set()
+    if "table" in contacts or not contacts:
+        return "fell"
+    if "left_hand" in contacts or "right_hand" not in contacts:
+        return "unclear"
+    return "held"
 
 
 def _previous_means(hands: list[dict[str, Any]]) -> list[float | None]:
@@ -102,9 +114,7 @@ def handover_closes(lines: list[dict[str, Any]], hold_s: float = HOLD_S) -> list
             if hands[j].get("side") == "left" and opens:
                 t_judge = hands[j]["t"] + hold_s
                 if t_judge <= end_t:
-                    after = _pose_at(poses, t_judge)
-                    held = after is not None and "right_hand" in after["contacts"] and "table" not in after["contacts"]
-                    record["outcome"] = "held" if held else "fell"
+                    record["outcome"] = _after_release(_pose_at(poses, t_judge))
                 break
         out.append(record)
     return out
