@@ -43,14 +43,15 @@ def test_report_classifies_each_close_on_the_held_object(tmp_path: Path) -> None
     lines += _handover(10.0, [pair], [], back_off=True)  # fingers on the left finger; the right hand backs off
     lines += _handover(20.0, [pair], ["table"])  # ... the left opens and the object falls
     lines += _handover(40.0, [], ["right_hand"])  # clear of the left hand; it hangs in the right hand
+    lines += _handover(60.0, [pair], ["left_hand", "right_hand"])  # the open left fingers still touch it
     records = handover_closes(read_trace(_write(tmp_path / "t.jsonl", lines)))
-    assert [r["outcome"] for r in records] == ["backed_off", "fell", "held"]
+    assert [r["outcome"] for r in records] == ["backed_off", "fell", "held", "unclear"]
     assert records[0]["hands_touch"] == [pair] and records[2]["hands_touch"] == []
     assert records[0]["right_links"] == ["right_index_distal"]
     s = summary(records)
-    assert s["closes"] == 3 and s["touching"] == 2
-    assert s["outcomes"]["touching"] == {"backed_off": 1, "fell": 1} and s["outcomes"]["clear"] == {"held": 1}
-    assert s["pairs"] == {pair: 2}
+    assert s["closes"] == 4 and s["touching"] == 3
+    assert s["outcomes"]["touching"] == {"backed_off": 1, "fell": 1, "unclear": 1}
+    assert s["outcomes"]["clear"] == {"held": 1} and s["pairs"] == {pair: 3}
 
 
 def test_report_skips_closes_on_nothing_and_repeated_squeezes(tmp_path: Path) -> None:
