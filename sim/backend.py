@@ -232,8 +232,8 @@ class SimBackend:
         """What touches the object now (see :func:`sim.evaluate.contact_report`); sim only."""
         if self.object is None:
             raise InvalidInput("contacts: no object in the scene")
-        names = {i: n for n, i in self.robot.link_index.items()}
-        return ev.contact_report(self.world.client, self.object.body, self.robot.body, self.world.table_id, names)
+        return ev.contact_report(self.world.client, self.object.body, self.robot.body, self.world.table_id,
+                                 self.robot.link_names)
 
     def evaluate(self, hold_s: float = EVAL_HOLD_S) -> dict[str, Any]:
         """Ground truth of DESIGN.md §4; steps ``hold_s`` of sim time to judge the right-hand hold.

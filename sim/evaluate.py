@@ -42,6 +42,19 @@ def contact_report(client: int, object_body: int, robot_body: int, table_body: i
             "table": table, "other": other, "links": sorted(links)}
 
 
+def hands_touching(client: int, robot_body: int, link_names: dict[int, str]) -> list[str]:
+    """Right-hand links touching left-hand links now, as ``right_link/left_link`` (sorted): fingers of one hand
+    that stopped on the other hand instead of the object."""
+    pairs = set()
+    for p in pb.getContactPoints(bodyA=robot_body, bodyB=robot_body, physicsClientId=client):
+        a, b = link_names.get(p[3], ""), link_names.get(p[4], "")
+        if a.startswith(LEFT_HAND_PREFIXES):
+            a, b = b, a
+        if a.startswith(RIGHT_HAND_PREFIXES) and b.startswith(LEFT_HAND_PREFIXES):
+            pairs.add(f"{a}/{b}")
+    return sorted(pairs)
+
+
 def held_by_right_alone(report: dict[str, Any]) -> bool:
     """The right hand touches the object and nothing else does (arm, left hand, table)."""
     return bool(report["right_hand"] and not (report["left_hand"] or report["left_arm"] or report["table"]

@@ -50,6 +50,7 @@ class SimRobot:
             self.joint_index[info[1].decode()] = i
             self.link_index[info[12].decode()] = i
             self.max_force[info[1].decode()] = float(info[10])
+        self.link_names: dict[int, str] = {i: n for n, i in self.link_index.items()}  # index -> link name
         self.names: tuple[str, ...] = config.joint_names
         missing = [n for n in self.names if n not in self.joint_index]
         if missing:

@@ -62,26 +62,13 @@ class GroundTruthTrace:
         rep = b.contacts()
         out["contacts"] = [k for k in ("left_hand", "right_hand", "left_arm", "right_arm", "table", "other") if rep[k]]
         out["links"] = rep["links"]
-        out["hands_touch"] = self._hands_touch()
+        out["hands_touch"] = ev.hands_touching(b.world.client, b.robot.body, b.robot.link_names)
         f = T[:3, :3] @ b.object.instance.functional_point + T[:3, 3]
         tip = b.robot.link_pose(cfg.frames["right_index_tip"])[:3, 3]
         palm = b.robot.link_pose(cfg.frames["right_palm_center"])[:3, 3]
         out["tip_mm"] = round(1000 * float(np.linalg.norm(tip - f)), 1)
         out["palm_mm"] = round(1000 * float(np.linalg.norm(palm - f)), 1)
         return out
-
-    def _hands_touch(self) -> list[str]:
-        """Right-hand links touching left-hand links (the fingers of one hand may stop on the other)."""
-        b = self.backend
-        names = {i: n for n, i in b.robot.link_index.items()}
-        pairs = set()
-        for c in pb.getContactPoints(bodyA=b.robot.body, bodyB=b.robot.body, physicsClientId=b.world.client):
-            a, o = names.get(c[3], ""), names.get(c[4], "")
-            if a.startswith(ev.RIGHT_HAND_PREFIXES) and o.startswith(ev.LEFT_HAND_PREFIXES):
-                pairs.add(f"{a}/{o}")
-            elif o.startswith(ev.RIGHT_HAND_PREFIXES) and a.startswith(ev.LEFT_HAND_PREFIXES):
-                pairs.add(f"{o}/{a}")
-        return sorted(pairs)
 
     def after_substep(self) -> None:
         t = self.backend.world.time_s

@@ -49,13 +49,13 @@ def test_debug_trace_names_hand_links_that_touch_each_other(tmp_path: Path) -> N
         ik_right = model.ik("right", T_right, q_full=q0, rng=np.random.default_rng(0))
         assert ik_left.found and ik_right.found
         b.step(0.2)
-        n_apart = len(path.read_text().splitlines())
-        apart = [json.loads(s) for s in path.read_text().splitlines() if '"event"' not in s][-1]
+        before = path.read_text().splitlines()
+        apart = [json.loads(s) for s in before if '"event"' not in s][-1]
         q = dict(zip(model.arm_joint_names("left"), ik_left.q, strict=True))
         q.update(zip(model.arm_joint_names("right"), ik_right.q, strict=True))
         b.robot.reset(q)
         b.step(0.2)
-    together = [json.loads(s) for s in path.read_text().splitlines()[n_apart:]]
+    together = [json.loads(s) for s in path.read_text().splitlines()[len(before):]]
     assert apart["hands_touch"] == [] and apart["links"] == []  # the object lies on the table, hands at home
     pairs = [p.split("/") for line in together for p in line["hands_touch"]]
     assert pairs and all(r.startswith("right_") and lf.startswith("left_") for r, lf in pairs)
