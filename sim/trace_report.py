@@ -9,7 +9,13 @@ the object, and what followed — ``backed_off`` (the right hand opened before t
 right hand alone touches the object ``hold_s`` after the left hand opened), ``fell`` (on the table, or touched
 by nothing), ``unclear`` (the left hand still touches it) or ``unknown`` (the trace ends first). Then one
 summary line: how many closes, how many with the hands touching, the outcomes split by that, and the touching
-link pairs. It reads only the trace files; nothing of it reaches the executive.
+link pairs.
+
+For every supportive hold (a left-hand close that ends with the object in the left hand) one ``{"hold": ...}``
+line too: which of the gripper's fingers A, B, C touch the object once the fingers settled, the share of the
+hold with all three on it, and how far the object turned in the gripper (``left_ee``) from there until the left
+hand opened (or the trace ended); the summary splits them by whether all three stayed on. It reads only the trace
+files; nothing of it reaches the executive.
 """
 
 from __future__ import annotations
@@ -20,6 +26,9 @@ import sys
 from collections import Counter
 from pathlib import Path
 from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
 
 SETTLE_S = 1.0  # the fingers have settled this long after a close command [s]
 STEP_RAD = 0.2  # a command closes (opens) a hand when its mean target lies this much above (below) the previous
@@ -120,6 +129,55 @@ def handover_closes(lines: list[dict[str, Any]], hold_s: float = HOLD_S) -> list
     return out
 
 
+def _left_fingers(pose: dict[str, Any]) -> str:
+    """The supportive gripper's fingers (``A``, ``B``, ``C``) among the links touching the object, e.g. ``AC``."""
+    links = pose.get("links", [])
+    return "".join(f.upper() for f in "abc" if any(n.startswith(f"left_finger_{f}_") for n in links))
+
+
+def supportive_holds(lines: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One record per left-hand close that leaves the object in the left hand (see the module docstring):
+    ``t``, ``fingers`` once settled, ``all_three_share`` of the pose lines until the left hand opens,
+    ``max_turn_deg`` / ``end_turn_deg`` of the object in ``left_ee`` from the settled pose, ``hold_s``."""
+    poses = [x for x in lines if "event" not in x and "in_left_ee" in x and "links" in x]
+    hands = [x for x in lines if x.get("event") == "hand"]
+    prev = _previous_means(hands)
+    out: list[dict[str, Any]] = []
+    for k, h in enumerate(hands):
+        p = prev[k]
+        mean = float(h.get("mean_position", 0.0))
+        if h.get("side") != "left" or not mean > (p if p is not None else 0.0) + STEP_RAD:
+            continue
+        t0 = h["t"] + SETTLE_S
+        start = next((x for x in poses if x["t"] >= t0), None)
+        if start is None or not _left_fingers(start):
+            continue  # the trace ends first, or the gripper closed on nothing
+        t1 = next((g["t"] for g, before in zip(hands[k + 1:], prev[k + 1:], strict=True) if g.get("side") == "left"
+                   and before is not None and float(g.get("mean_position", 0.0)) < before - STEP_RAD), lines[-1]["t"])
+        held = [x for x in poses if start["t"] <= x["t"] <= t1 and _left_fingers(x)]
+        r0 = Rotation.from_quat(start["in_left_ee"]["q"])
+        turns = [float(np.degrees((r0.inv() * Rotation.from_quat(x["in_left_ee"]["q"])).magnitude())) for x in held]
+        out.append({"t": h["t"], "fingers": _left_fingers(start),
+                    "all_three_share": round(sum(_left_fingers(x) == "ABC" for x in held) / len(held), 2),
+                    "max_turn_deg": round(max(turns), 1), "end_turn_deg": round(turns[-1], 1),
+                    "hold_s": round(held[-1]["t"] - start["t"], 1)})
+    return out
+
+
+ALL_THREE_SHARE = 0.95  # a hold with all three fingers on the object in this share of its lines counts as three-finger
+
+
+def hold_summary(holds: list[dict[str, Any]]) -> dict[str, Any]:
+    """Holds with all three fingers on the object throughout (``all_three``, ``ALL_THREE_SHARE`` of the lines) and
+    the others (``fewer``): how many, the median and largest of their largest turns [deg]."""
+    by: dict[str, list[float]] = {}
+    for h in holds:
+        by.setdefault("all_three" if h["all_three_share"] >= ALL_THREE_SHARE else "fewer", []).append(
+            h["max_turn_deg"])
+    return {f: {"holds": len(v), "max_turn_deg_median": round(float(np.median(v)), 1),
+                "max_turn_deg_max": max(v)} for f, v in sorted(by.items())}
+
+
 def summary(records: list[dict[str, Any]]) -> dict[str, Any]:
     """Closes, how many with the hands touching, outcomes split by that (``not_traced``: a trace written before
     the hand contacts were), the touching link pairs."""
@@ -142,6 +200,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"trace_report: --hold-s must be > 0, got {args.hold_s}", file=sys.stderr)
         return 2
     records: list[dict[str, Any]] = []
+    holds: list[dict[str, Any]] = []
     for path in args.traces:
         try:
             lines = read_trace(path)
@@ -152,7 +211,10 @@ def main(argv: list[str] | None = None) -> int:
             r = {"trace": str(path), **r}
             records.append(r)
             print(json.dumps(r))
-    print(json.dumps({"summary": summary(records)}))
+        for h in supportive_holds(lines):
+            holds.append(h)
+            print(json.dumps({"trace": str(path), "hold": h}))
+    print(json.dumps({"summary": {**summary(records), "holds": hold_summary(holds)}}))
     return 0
 
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from sim.trace_report import handover_closes, main, read_trace, summary
+from sim.trace_report import handover_closes, hold_summary, main, read_trace, summary, supportive_holds
 
 
 def _pose(t: float, contacts: list[str], touch: list[str] | None = None, links: list[str] | None = None) -> dict:
@@ -78,3 +79,35 @@ def test_bad_trace_files_give_one_line_and_exit_2(tmp_path: Path, capsys: pytest
     assert main([str(good)]) == 0
     out = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
     assert out[-1]["summary"]["closes"] == 1 and out[0]["outcome"] == "held"
+
+
+def _held(t: float, links: list[str], turn_deg: float) -> dict:
+    """A pose line with the object turned ``turn_deg`` about the gripper's x from its first pose."""
+    half = np.radians(turn_deg) / 2.0
+    line = _pose(t, ["left_hand"], [], links)
+    line["in_left_ee"] = {"p": [0.0, 0.0, 0.02], "q": [float(np.sin(half)), 0.0, 0.0, float(np.cos(half))]}
+    return line
+
+
+def test_holds_name_the_fingers_on_the_object_and_its_turn_in_the_gripper(tmp_path: Path) -> None:
+    three = ["left_finger_a_distal", "left_finger_b_distal", "left_finger_c_distal"]
+    two = ["left_finger_a_distal", "left_finger_c_proximal"]
+    lines = [_hand(0.0, "left", 0.65, ["table"])]  # a firm three-finger hold, then the left hand opens
+    lines += [_held(0.1 * k, three, 0.0) for k in range(1, 50)]
+    lines.append(_hand(5.0, "left", -0.15, ["left_hand"]))
+    lines.append(_hand(10.0, "left", 0.65, ["table"]))  # closes on nothing: no hold
+    lines += [_pose(10.0 + 0.1 * k, ["table"]) | {"in_left_ee": {"p": [0, 0, 0.2], "q": [0, 0, 0, 1]}}
+              for k in range(1, 20)]
+    lines.append(_hand(12.0, "left", -0.15, ["table"]))
+    lines.append(_hand(20.0, "left", 0.65, ["table"]))  # A and C only: it turns 40 deg, then C lets go of it
+    lines += [_held(20.0 + 0.1 * k, two, max(0.0, 2.0 * (k - 10))) for k in range(1, 31)]
+    lines += [_held(23.0 + 0.1 * k, ["left_finger_a_distal"], 40.0) for k in range(1, 10)]
+    holds = supportive_holds(read_trace(_write(tmp_path / "t.jsonl", lines)))
+    assert [(h["t"], h["fingers"]) for h in holds] == [(0.0, "ABC"), (20.0, "AC")]
+    assert holds[0]["all_three_share"] == 1.0 and holds[0]["max_turn_deg"] == 0.0
+    assert holds[0]["hold_s"] == pytest.approx(3.9)  # from the settled pose (1 s after the close) to the last line
+    assert holds[1]["all_three_share"] == 0.0
+    assert holds[1]["max_turn_deg"] == pytest.approx(40.0, abs=0.1) and holds[1]["end_turn_deg"] == pytest.approx(40.0)
+    s = hold_summary(holds)
+    assert s == {"all_three": {"holds": 1, "max_turn_deg_median": 0.0, "max_turn_deg_max": 0.0},
+                 "fewer": {"holds": 1, "max_turn_deg_median": 40.0, "max_turn_deg_max": 40.0}}
