@@ -13,6 +13,10 @@ n_cameras: 1                  # virtual top cameras of the first grasp sampling
 n_cameras_step: 2             # added per planning retry
 direct: true                  # try the direct functional grasp from the table first
 skills:                       # per-skill parameter overrides: {skill: {param: value}}
+  sample:
+    side_finger_offset_m: 0.032      # fingers B and C (pads 19-45 mm either side of finger A, URDF) must reach the surface
+                                     # 32 mm out: held by A and one of them the bottle turned 22-54 deg, by all three 1-10
+    keep_out_radius_m: 0.08          # = plan_handover.min_functional_distance_m: no grasps sampled that the plan skips
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate
   plan_handover:

@@ -35,7 +35,8 @@ class Sample(SkillBehaviour):
             "sample", SampleParams, n_cameras=inputs["n_cameras"], width_min_m=cat.gripper_width_min_m,
             width_max_m=cat.gripper_width_max_m, support_z_m=ctx.robot.table.top_z,
             seed=int(ctx.rng.integers(1 << 30)))
-        result = sample_supportive_grasps(inputs[keys.REGISTRATION].deformed_mesh, params)
+        reg = inputs[keys.REGISTRATION]
+        result = sample_supportive_grasps(reg.deformed_mesh, params, keep_out_world=reg.functional_point_world)
         components = {"supportive_grasp_sampling": result.seconds}
         if not result.found:
             return Failed("no_supportive_grasp", result.reason, {"n_candidates": result.n_candidates,

@@ -71,3 +71,51 @@ def in_friction_cones(pairs: ContactPairs, axes: np.ndarray, mu: float) -> tuple
     worst = np.maximum(np.arccos(cos_a), np.arccos(cos_b))
     margin = np.arctan(mu) - worst
     return pairs.ok & (margin >= 0.0), margin
+
+
+@dataclass(frozen=True)
+class SideContacts:
+    """Where the two side fingers (B and C of the 3-finger gripper) land, for N closings.
+
+    Attributes:
+        hit: (N, 2) the side finger on +y / -y (y = approach x closing axis: B / C in the grasp, C / B in its
+            turned copy) reaches the surface before it would pass finger A's contact.
+        points: (N, 2, 3) their contacts [m] (the cast's start where no hit).
+        normals: (N, 2, 3) outward unit normals there, oriented against the finger's push.
+    """
+
+    hit: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+
+
+def side_finger_contacts(caster: MeshRaycaster, pairs: ContactPairs, axes: np.ndarray, approaches: np.ndarray,
+                         half_span_m: float, offset_m: float, side: float) -> SideContacts:
+    """Close the side fingers B and C, ``offset_m`` either side of finger A's line along the gripper's y
+    (approach x closing axis), and find where each first touches the mesh.
+
+    ``side`` +1 is the grasp as sampled (B and C start on the +axis side and push along -axis); -1 is its copy
+    turned 180 deg about the approach, where they start on the other side and finger A is where the +axis
+    side's contact was. A side finger counts only where it lands before it would pass finger A's contact.
+
+    Args:
+        caster: the mesh. pairs: the closing along ``axes`` (:func:`close_on_mesh`).
+        axes: (N, 3) unit closing directions. approaches: (N, 3) unit approach directions.
+        half_span_m: half the opening the fingers start from [m]. offset_m: side finger offset [m].
+        side: +1 or -1 (see above).
+    """
+    y = np.cross(approaches, axes)
+    y /= np.maximum(np.linalg.norm(y, axis=1, keepdims=True), 1e-12)
+    stop = pairs.p_a if side > 0 else pairs.p_b  # finger A's contact in this orientation
+    push = -side * axes
+    hit, points, normals = [], [], []
+    for sign in (1.0, -1.0):  # along +-(approach x axis): fingers B, C in the grasp (C, B in its copy)
+        origins = pairs.centre + sign * offset_m * y + side * half_span_m * axes
+        hits = caster.cast(origins, push, 2.0 * half_span_m)
+        reach = np.einsum("ij,ij->i", stop - origins, push)
+        nrm = caster.normals[np.maximum(hits.face, 0)]
+        nrm = np.where((np.einsum("ij,ij->i", nrm, push) > 0)[:, None], -nrm, nrm)  # faces the finger
+        hit.append(pairs.ok & hits.hit & (hits.t < reach))
+        points.append(np.where(hits.hit[:, None], hits.points, origins))
+        normals.append(nrm)
+    return SideContacts(np.stack(hit, axis=1), np.stack(points, axis=1), np.stack(normals, axis=1))

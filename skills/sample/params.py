@@ -50,6 +50,14 @@ class SampleParams:
             ``support_clearance_m`` are dropped. None: no support surface.
         finger_reach_m: how far the finger tips reach beyond ``left_ee`` along its z [m].
         support_clearance_m: required finger tip clearance above the support [m].
+        side_finger_offset_m: a 3-finger gripper's side fingers (B and C) must both reach the surface this
+            far either side of finger A's line, along the gripper's y, in the grasp and in its 180 deg copy
+            (held by A and one of them an object turns about the line through the two contacts); where no
+            candidate leaves room for both, those of A and one side finger stay. 0: no side fingers (a
+            parallel-jaw gripper) [m].
+        keep_out_radius_m: with a keep-out point given to the sampler (the functional point), grasps whose
+            centre lies closer to it are not sampled (the supportive gripper stays off the part the right
+            hand takes, as the handover planner requires), so the selection spends its count elsewhere [m].
     """
 
     n_cameras: int = 1
@@ -77,6 +85,8 @@ class SampleParams:
     support_z_m: float | None = None
     finger_reach_m: float = 0.035
     support_clearance_m: float = 0.01
+    side_finger_offset_m: float = 0.0
+    keep_out_radius_m: float = 0.0
 
     def __post_init__(self) -> None:
         positive_ints = ("n_cameras", "min_count", "max_count", "image_size_px", "max_pairs", "n_ranked",
@@ -90,7 +100,7 @@ class SampleParams:
         floats = ("mu", "width_min_m", "width_max_m", "separation_m", "camera_distance_m",
                   "pregrasp_offset_m", "max_grasp_depth_m", "perturb_pos_m", "perturb_angle_deg",
                   "torsion_radius_m", "quality_threshold", "min_grasp_depth_m", "tilt_deg", "finger_reach_m",
-                  "support_clearance_m")
+                  "support_clearance_m", "side_finger_offset_m", "keep_out_radius_m")
         for name in floats:
             value = float(getattr(self, name))
             if not math.isfinite(value) or value < 0.0:

@@ -1,7 +1,8 @@
 """Supportive grasp sampling (paper Sec. "Grasp Sampling of the Supportive Arm").
 
 Render the deformed mesh from virtual cameras above the object, sample antipodal pairs on
-the depth image, verify them on the mesh (contacts, friction cones, gripper width), rank
+the depth image, verify them on the mesh (contacts, friction cones, gripper width; optionally a
+keep-out sphere around the functional point and room for a 3-finger gripper's side fingers), rank
 them by robust Ferrari-Canny epsilon, select greedily with a minimal horizontal separation
 and double them by a 180 deg turn about the approach axis.
 """
@@ -20,7 +21,7 @@ import numpy as np
 
 from skills.errors import InvalidInput
 from skills.sample.antipodal import sample_image_pairs
-from skills.sample.contacts import ContactPairs, close_on_mesh, in_friction_cones
+from skills.sample.contacts import ContactPairs, close_on_mesh, in_friction_cones, side_finger_contacts
 from skills.sample.params import NO_SUPPORTIVE_GRASP, SampleParams, SampleResult, SupportiveGrasp
 from skills.sample.quality import epsilon_of, wrench_generators
 from skills.sample.raycast import MeshRaycaster
@@ -255,7 +256,8 @@ def _make_grasp(T_world_grasp: np.ndarray, params: SampleParams, width: float, q
 
 
 def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
-                             rng: np.random.Generator | None = None) -> SampleResult:
+                             rng: np.random.Generator | None = None,
+                             keep_out_world: np.ndarray | None = None) -> SampleResult:
     """Sample supportive grasps for the left gripper on a mesh lying in the world.
 
     Args:
@@ -263,6 +265,8 @@ def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
             anything with ``vertices`` (V, 3) [m] and ``faces`` (F, 3)); any triangle soup.
         params: sampler settings (gripper width range, friction, counts...).
         rng: random generator; default ``numpy.random.default_rng(params.seed)``.
+        keep_out_world: (3,) a point grasps keep ``params.keep_out_radius_m`` away from (the functional
+            point) [m]; None: none.
 
     Returns:
         SampleResult with the grasps best first, each followed by its 180 deg copy; found=False
@@ -290,10 +294,25 @@ def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
     if params.support_z_m is not None:  # finger tips stay above the table
         tips_z = contacts.centre[:, 2] + params.finger_reach_m * approaches[:, 2]
         ok &= tips_z >= params.support_z_m + params.support_clearance_m
+    if keep_out_world is not None and params.keep_out_radius_m > 0.0:
+        point = np.asarray(keep_out_world, dtype=float).reshape(3)
+        if not np.all(np.isfinite(point)):
+            raise InvalidInput(f"keep_out_world must be a finite point, got {keep_out_world!r}")
+        ok &= np.linalg.norm(contacts.centre - point, axis=1) >= params.keep_out_radius_m
+    details["antipodal_before_side_fingers"] = int(ok.sum())
+    if params.side_finger_offset_m > 0.0:  # fingers B and C on the surface, in the grasp and in its copy
+        both = ok.copy()
+        for side in (1.0, -1.0):
+            both &= side_finger_contacts(caster, contacts, axes, approaches, half, params.side_finger_offset_m,
+                                         side).hit.all(axis=1)
+        details["side_fingers_on"] = int(both.sum())
+        if both.any():  # else the object has no room for them (a narrow part): grasps by A and one of them
+            ok = both
     idx = np.nonzero(ok)[0]
     details["mesh_antipodal"] = len(idx)
     if len(idx) == 0:
-        return fail("no image pair is antipodal on the mesh within the gripper width")
+        kept_out = " outside the keep-out sphere" if keep_out_world is not None and params.keep_out_radius_m > 0 else ""
+        return fail(f"no image pair is antipodal on the mesh within the gripper width{kept_out}")
     # rank by force-closure margin, spread out (the best of every neighbourhood first), score
     # n_ranked at a time by robust epsilon; further batches only while fewer than min_count
     # separated grasps are found, up to one batch past the neighbourhoods' best (the runners-up

@@ -5,6 +5,7 @@ Also the shared test problems of the handover tests: ``from test_sample_grasps i
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from scipy.spatial import cKDTree
 
 from skills.errors import InvalidInput
 from skills.sample import NO_SUPPORTIVE_GRASP, SampleParams, sample_supportive_grasps
+from skills.sample.contacts import close_on_mesh, side_finger_contacts
 from skills.sample.sampler import MESH_CACHE_SIZE, _spread_order, clear_mesh_cache, mesh_data
 
 TABLE_Z = 0.75
@@ -122,6 +124,60 @@ def test_box_gives_ten_grasps_across_its_short_side():
         assert np.all(np.abs(np.abs(g.normals_world[:, 0]) - 1.0) < 1e-6)
 
 
+def test_side_fingers_land_beside_finger_a_and_only_on_the_surface():
+    # the standing box, closed across its 6 cm side (world x); fingers B and C sit 32 mm either side along y
+    caster = mesh_data(box_mesh()).caster
+    y_box = np.array([0.1, 0.1 + 0.1 - 0.04, 0.1 + 0.1 - 0.02, 0.1 - 0.1 + 0.02])  # middle, 4 and 2 cm from the ends
+    centres = np.column_stack([np.full(4, 0.55), y_box, np.full(4, TABLE_Z + 0.04)])
+    axes = np.tile([1.0, 0.0, 0.0], (4, 1))
+    down = np.tile([0.0, 0.0, -1.0], (4, 1))
+    pairs = close_on_mesh(caster, centres, axes, 0.07)
+    assert pairs.ok.all()
+    for side in (1.0, -1.0):
+        sc = side_finger_contacts(caster, pairs, axes, down, 0.07, 0.032, side)
+        # 2 cm from an end the finger on that side closes on air (the first is on approach x closing = world -y)
+        assert sc.hit.tolist() == [[True, True], [True, True], [True, False], [False, True]]
+        face_x = 0.55 + 0.03 * side  # B and C push from the +x face in the grasp, from -x in its copy
+        np.testing.assert_allclose(sc.points[sc.hit][:, 0], face_x, atol=1e-9)
+        np.testing.assert_allclose(sc.points[0, :, 1], [0.1 - 0.032, 0.1 + 0.032], atol=1e-9)
+        np.testing.assert_allclose(sc.normals[sc.hit], np.tile([side, 0.0, 0.0], (int(sc.hit.sum()), 1)), atol=1e-9)
+
+
+def test_grasps_keep_both_side_fingers_on_the_box():
+    params = SampleParams(seed=1, support_z_m=TABLE_Z, side_finger_offset_m=0.032)
+    r = sample_supportive_grasps(box_mesh(), params)
+    line = sample_supportive_grasps(box_mesh(), dataclasses.replace(params, side_finger_offset_m=0.0))
+    assert r.found and line.found
+    assert 0 < r.details["side_fingers_on"] < r.details["antipodal_before_side_fingers"]
+    assert r.details["mesh_antipodal"] == r.details["side_fingers_on"]
+    assert "side_fingers_on" not in line.details
+    for g in r.grasps:  # B and C, 32 mm either side of the closing line, on the 20 cm side
+        assert abs(g.T_world_grasp[1, 3] - 0.1) <= 0.1 - 0.032 + 1e-6
+
+
+def test_without_room_for_the_side_fingers_grasps_by_a_and_one_of_them_remain():
+    small = trimesh.creation.box(extents=[0.05, 0.03, 0.06])  # 3 cm long: B and C (64 mm apart) close on air
+    small.apply_translation([0.55, 0.1, TABLE_Z + 0.03])
+    params = SampleParams(seed=0, support_z_m=TABLE_Z, side_finger_offset_m=0.032)
+    r = sample_supportive_grasps(small, params)
+    line = sample_supportive_grasps(small, dataclasses.replace(params, side_finger_offset_m=0.0))
+    assert r.found and r.details["side_fingers_on"] == 0
+    assert [g.T_world_grasp.tolist() for g in r.grasps] == [g.T_world_grasp.tolist() for g in line.grasps]
+
+
+def test_no_grasp_is_sampled_inside_the_keep_out_sphere():
+    point = np.array([0.55, 0.15, TABLE_Z + 0.07])  # on the box's top, 5 cm along its length
+    params = SampleParams(seed=1, support_z_m=TABLE_Z, keep_out_radius_m=0.06)
+    r = sample_supportive_grasps(box_mesh(), params, keep_out_world=point)
+    free = sample_supportive_grasps(box_mesh(), params)
+    assert r.found and free.found
+    d = np.array([np.linalg.norm(g.T_world_grasp[:3, 3] - point) for g in r.grasps])
+    assert d.min() >= 0.06
+    assert min(np.linalg.norm(g.T_world_grasp[:3, 3] - point) for g in free.grasps) < 0.06
+    with pytest.raises(InvalidInput, match="keep_out_world"):
+        sample_supportive_grasps(box_mesh(), params, keep_out_world=np.array([np.nan, 0.0, 0.0]))
+
+
 def test_sampling_is_seeded():
     a = sample_supportive_grasps(cylinder_mesh(), SampleParams(seed=5))
     b = sample_supportive_grasps(cylinder_mesh(), SampleParams(seed=5))
@@ -137,7 +193,8 @@ def test_category_canonical_mesh_on_its_side_gives_grasps_on_the_surface(categor
     mesh = lying_category_mesh(category)
     params = SampleParams(seed=0, n_cameras=3, support_z_m=TABLE_Z)
     r = sample_supportive_grasps(mesh, params)
-    assert r.found and len(r.grasps) >= 20
+    # fingers B and C need 64 mm of surface across the closing: the lying spray bottle leaves 8 separated grasps
+    assert r.found and len(r.grasps) >= 16
     surface = cKDTree(trimesh.sample.sample_surface_even(mesh, 60000, seed=0)[0])
     for g in r.grasps:
         assert params.width_min_m <= g.width_m <= params.width_max_m
