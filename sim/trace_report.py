@@ -33,6 +33,7 @@ from scipy.spatial.transform import Rotation
 SETTLE_S = 1.0  # the fingers have settled this long after a close command [s]
 STEP_RAD = 0.2  # a command closes (opens) a hand when its mean target lies this much above (below) the previous
 HOLD_S = 3.0  # the outcome is judged this long after the left hand opened [s]
+ALL_THREE_SHARE = 0.95  # a hold with all three fingers on the object in this share of its lines counts as three-finger
 
 
 def read_trace(path: str | Path) -> list[dict[str, Any]]:
@@ -164,9 +165,6 @@ def supportive_holds(lines: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-ALL_THREE_SHARE = 0.95  # a hold with all three fingers on the object in this share of its lines counts as three-finger
-
-
 def hold_summary(holds: list[dict[str, Any]]) -> dict[str, Any]:
     """Holds with all three fingers on the object throughout (``all_three``, ``ALL_THREE_SHARE`` of the lines) and
     the others (``fewer``): how many, the median and largest of their largest turns [deg]."""
@@ -204,14 +202,18 @@ def main(argv: list[str] | None = None) -> int:
     for path in args.traces:
         try:
             lines = read_trace(path)
+            closes, supportive = handover_closes(lines, args.hold_s), supportive_holds(lines)
         except ValueError as e:
             print(f"trace_report: {e}", file=sys.stderr)
             return 2
-        for r in handover_closes(lines, args.hold_s):
+        except (KeyError, TypeError, IndexError) as e:
+            print(f"trace_report: {path}: a trace line lacks a field or has the wrong type ({e!r})", file=sys.stderr)
+            return 2
+        for r in closes:
             r = {"trace": str(path), **r}
             records.append(r)
             print(json.dumps(r))
-        for h in supportive_holds(lines):
+        for h in supportive:
             holds.append(h)
             print(json.dumps({"trace": str(path), "hold": h}))
     print(json.dumps({"summary": {**summary(records), "holds": hold_summary(holds)}}))

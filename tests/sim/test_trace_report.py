@@ -75,6 +75,11 @@ def test_bad_trace_files_give_one_line_and_exit_2(tmp_path: Path, capsys: pytest
     assert main([str(tmp_path / "missing.jsonl")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "bad.jsonl:2: not JSON" in err[0] and "no such trace file" in err[1]
+    broken = _write(tmp_path / "broken.jsonl", [_hand(0.0, "left", 0.65, ["table"])] + [
+        _pose(0.1 * k, ["left_hand"], [], ["left_finger_a_distal"]) | {"in_left_ee": {"p": [0, 0, 0]}}
+        for k in range(1, 20)])  # a pose in the gripper without its rotation
+    assert main([str(broken)]) == 2
+    assert "broken.jsonl: a trace line lacks a field" in capsys.readouterr().err
     good = _write(tmp_path / "good.jsonl", _handover(0.0, [], ["right_hand"]))
     assert main([str(good)]) == 0
     out = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
