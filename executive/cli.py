@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
+import threading
 from collections.abc import Sequence
 from types import ModuleType
 
@@ -68,5 +70,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_TASK_FAILURE
 
 
+def entry() -> None:
+    """The ``regrasp`` command: :func:`main`, then exit with its code. Where a run ended with skill work still
+    running in a worker thread (the driver was lost mid-computation; numpy cannot be interrupted), the process
+    exits at once instead of waiting for that thread at interpreter shutdown."""
+    code = main()
+    left = [t for t in threading.enumerate() if t is not threading.main_thread() and t.is_alive() and not t.daemon]
+    if left:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    raise SystemExit(code)
+
+
 if __name__ == "__main__":
-    raise SystemExit(main())
+    entry()

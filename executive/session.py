@@ -105,40 +105,43 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
         result = run_result(Status.FAILURE, record, {}, {}, None, {"wall_s": round(time.perf_counter() - t0, 3)})
         progress.finish(result)
         return result
+    pool = ThreadPoolExecutor(max_workers=tree_cfg.workers, thread_name_prefix="skill")
     try:
-        with ThreadPoolExecutor(max_workers=tree_cfg.workers, thread_name_prefix="skill") as pool:
-            client.declare_executive_alive()
-            context = SkillContext(client=client, pool=pool, robot=robot, category=category, tree=tree_cfg,
-                                   rng=np.random.default_rng(options.seed), injector=options.injector,
-                                   recorder=recorder)
-            root = create_regrasp_tree(tree_cfg, leaves=options.extra.get("leaves"))
-            hooks = [progress.on_tick]
-            if recorder is not None:
-                hooks.append(recorder.on_tick)
-            hooks.extend(options.extra.get("hooks", []))
-            from executive.monitor import TreePublisher
+        client.declare_executive_alive()
+        context = SkillContext(client=client, pool=pool, robot=robot, category=category, tree=tree_cfg,
+                               rng=np.random.default_rng(options.seed), injector=options.injector,
+                               recorder=recorder)
+        root = create_regrasp_tree(tree_cfg, leaves=options.extra.get("leaves"))
+        hooks = [progress.on_tick]
+        if recorder is not None:
+            hooks.append(recorder.on_tick)
+        hooks.extend(options.extra.get("hooks", []))
+        from executive.monitor import TreePublisher
 
+        try:
+            publisher: TreePublisher | None = TreePublisher(client.session, client.keys.bt_snapshot,
+                                                            client.keys.bt_events)
+        except Exception as e:  # monitoring is a convenience: the task runs without it
+            progress.console.print(f"[yellow]remote monitoring off: {e}[/yellow]")
+            publisher = None
+        if publisher is not None:
+            hooks.append(publisher.on_tick)
+        runner = Runner(root, context, tree_cfg, on_tick=hooks)
+        runner.setup()
+        client.add_lost_callback(lambda: runner.request_halt(
+            FailureRecord("driver_lost", "guard", 1, "driver liveliness token lost")))
+        outcome = runner.run()
+        if publisher is not None:
+            publisher.close()
+        if options.evaluate and client.driver_alive:
             try:
-                publisher: TreePublisher | None = TreePublisher(client.session, client.keys.bt_snapshot,
-                                                                client.keys.bt_events)
-            except Exception as e:  # monitoring is a convenience: the task runs without it
-                progress.console.print(f"[yellow]remote monitoring off: {e}[/yellow]")
-                publisher = None
-            if publisher is not None:
-                hooks.append(publisher.on_tick)
-            runner = Runner(root, context, tree_cfg, on_tick=hooks)
-            runner.setup()
-            client.add_lost_callback(lambda: runner.request_halt(
-                FailureRecord("driver_lost", "guard", 1, "driver liveliness token lost")))
-            outcome = runner.run()
-            if publisher is not None:
-                publisher.close()
-            if options.evaluate and client.driver_alive:
-                try:
-                    evaluation = client.evaluate()
-                except DriverError:
-                    evaluation = None
+                evaluation = client.evaluate()
+            except DriverError:
+                evaluation = None
     finally:
+        # with the driver lost a leaf's computation may still run in its worker (numpy cannot be interrupted):
+        # its result is not wanted and the run ends now (cli.entry does not wait for it at exit either)
+        pool.shutdown(wait=client.driver_alive, cancel_futures=True)
         client.close()  # opened above: release the executive token and the session
 
     metrics: dict[str, Any] = {"wall_s": round(time.perf_counter() - t0, 3), "ticks": outcome.ticks,

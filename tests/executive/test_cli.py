@@ -59,3 +59,21 @@ def test_missing_driver_is_driver_lost_within_10_s(tmp_path: Path) -> None:
     result = json.loads((tmp_path / "r.json").read_text())
     assert result["outcome"] == "failure" and result["failure"]["cause"] == "driver_lost"
     assert elapsed < 10.0
+
+
+ABANDONED = """
+import threading, time
+from executive import cli
+threading.Thread(target=time.sleep, args=({sleep},), daemon=False).start()  # a skill computation left running
+cli.main = lambda argv=None: 1
+cli.entry()
+"""
+
+
+@pytest.mark.parametrize("sleep_s", [0.5, 60.0])
+def test_the_command_exits_with_its_code_without_waiting_for_abandoned_work(sleep_s: float) -> None:
+    t0 = time.monotonic()
+    out = subprocess.run([sys.executable, "-c", ABANDONED.format(sleep=sleep_s)], cwd=ROOT, capture_output=True,
+                         text=True, timeout=30)
+    assert out.returncode == 1, out.stderr[-2000:]
+    assert time.monotonic() - t0 < 20.0  # not the 60 s the abandoned thread would take
