@@ -14,9 +14,10 @@ n_cameras_step: 2             # added per planning retry
 direct: true                  # try the direct functional grasp from the table first
 skills:                       # per-skill parameter overrides: {skill: {param: value}}
   sample:
-    side_finger_offset_m: 0.032      # fingers B and C (pads 19-45 mm either side of finger A, URDF) must reach the surface
-                                     # 32 mm out: held by A and one of them the bottle turned 22-54 deg, by all three 1-10
-    keep_out_radius_m: 0.08          # = plan_handover.min_functional_distance_m: no grasps sampled that the plan skips
+    side_finger_offset_m: 0.0        # off: requiring both side fingers (B, C: pads 19-45 mm either side of finger A) on the
+                                     # registered surface at 32 mm ended functional in 2 of 14 white demos against 3 of 8
+                                     # without, and gave three-finger holds no more often (6 of 14 against 4 of 8)
+    keep_out_radius_m: 0.0           # off with it (0.08 = plan_handover.min_functional_distance_m was tried together)
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate
   plan_handover:
