@@ -8,6 +8,7 @@ and the table.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -53,6 +54,13 @@ def hands_touching(client: int, robot_body: int, link_names: dict[int, str]) -> 
         if a.startswith(RIGHT_HAND_PREFIXES) and b.startswith(LEFT_HAND_PREFIXES):
             pairs.add(f"{a}/{b}")
     return sorted(pairs)
+
+
+def supportive_fingers(links: Iterable[str]) -> str:
+    """The supportive gripper's fingers (``A``, ``B``, ``C``) among ``links`` (robot links touching the object),
+    in that order, e.g. ``AC``."""
+    names = list(links)
+    return "".join(f.upper() for f in "abc" if any(n.startswith(f"left_finger_{f}_") for n in names))
 
 
 def held_by_right_alone(report: dict[str, Any]) -> bool:

@@ -27,6 +27,7 @@ from scipy.spatial.transform import Rotation
 import sim.robot as sim_robot
 from drivers.types import TrajectoryData
 from sim.backend import SimBackend
+from sim.evaluate import supportive_fingers
 from sim.hands import HandController, HandParams
 from sim.scripted_ik import solve_arm_ik
 from skills.errors import InvalidInput
@@ -102,8 +103,7 @@ def hold_check(category: str, instance: str, shift_m: float, seconds: int, squee
                 link = b.robot.link_names[c[3]]
                 forces[link] = forces.get(link, 0.0) + float(c[9])
             angle = float(np.linalg.norm(turn))
-            out.append({"t_s": k, "fingers": "".join(f.upper() for f in "abc" if any(
-                        n.startswith(f"left_finger_{f}_") for n in forces)),
+            out.append({"t_s": k, "fingers": supportive_fingers(forces),
                         "normal_force_n": {n: round(f, 1) for n, f in sorted(forces.items())},
                         "turn_deg": round(float(np.degrees(angle)), 1),
                         "turn_axis_ee": np.round(T0[:3, :3] @ turn / angle, 2).tolist() if angle > 1e-6 else None,

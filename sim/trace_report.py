@@ -30,6 +30,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from sim.evaluate import supportive_fingers
+
 SETTLE_S = 1.0  # the fingers have settled this long after a close command [s]
 STEP_RAD = 0.2  # a command closes (opens) a hand when its mean target lies this much above (below) the previous
 HOLD_S = 3.0  # the outcome is judged this long after the left hand opened [s]
@@ -131,9 +133,8 @@ def handover_closes(lines: list[dict[str, Any]], hold_s: float = HOLD_S) -> list
 
 
 def _left_fingers(pose: dict[str, Any]) -> str:
-    """The supportive gripper's fingers (``A``, ``B``, ``C``) among the links touching the object, e.g. ``AC``."""
-    links = pose.get("links", [])
-    return "".join(f.upper() for f in "abc" if any(n.startswith(f"left_finger_{f}_") for n in links))
+    """The supportive gripper's fingers on the object in a pose line, e.g. ``AC``."""
+    return supportive_fingers(pose.get("links", []))
 
 
 def supportive_holds(lines: list[dict[str, Any]]) -> list[dict[str, Any]]:

@@ -294,7 +294,8 @@ def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
     if params.support_z_m is not None:  # finger tips stay above the table
         tips_z = contacts.centre[:, 2] + params.finger_reach_m * approaches[:, 2]
         ok &= tips_z >= params.support_z_m + params.support_clearance_m
-    if keep_out_world is not None and params.keep_out_radius_m > 0.0:
+    keep_out = keep_out_world is not None and params.keep_out_radius_m > 0.0
+    if keep_out:
         point = np.asarray(keep_out_world, dtype=float).reshape(3)
         if not np.all(np.isfinite(point)):
             raise InvalidInput(f"keep_out_world must be a finite point, got {keep_out_world!r}")
@@ -311,8 +312,8 @@ def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
     idx = np.nonzero(ok)[0]
     details["mesh_antipodal"] = len(idx)
     if len(idx) == 0:
-        kept_out = " outside the keep-out sphere" if keep_out_world is not None and params.keep_out_radius_m > 0 else ""
-        return fail(f"no image pair is antipodal on the mesh within the gripper width{kept_out}")
+        where = " outside the keep-out sphere" if keep_out else ""
+        return fail(f"no image pair is antipodal on the mesh within the gripper width{where}")
     # rank by force-closure margin, spread out (the best of every neighbourhood first), score
     # n_ranked at a time by robust epsilon; further batches only while fewer than min_count
     # separated grasps are found, up to one batch past the neighbourhoods' best (the runners-up
