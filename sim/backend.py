@@ -17,7 +17,7 @@ import numpy as np
 from drivers.types import HandResult, JointStateData, RgbdFrame, TrajectoryData
 from sim import evaluate as ev
 from sim.camera import HeadCamera
-from sim.hands import HandController
+from sim.hands import SUPPORTIVE_RELEASE_LAG_RAD, HandController, HandParams
 from sim.object_loader import SimObject, load_object
 from sim.scene import lying_pose, parse_spec
 from sim.trajectory import sample, with_start
@@ -51,7 +51,9 @@ class SimBackend:
         self.config = self.world.config
         self.robot = self.world.robot
         self.camera = HeadCamera(self.world.client, self.config.camera)
-        self.hands = {s: HandController(self.robot, s) for s in ("left", "right")}
+        supportive = HandParams(release_lag_rad=SUPPORTIVE_RELEASE_LAG_RAD)
+        self.hands = {"left": HandController(self.robot, "left", supportive),
+                      "right": HandController(self.robot, "right")}
         self.rng = np.random.default_rng(seed)
         self.object: SimObject | None = None
         self._traj: TrajectoryData | None = None

@@ -16,6 +16,8 @@ import numpy as np
 from drivers.types import HandResult, JointStateData
 from sim.robot import SimRobot
 
+SUPPORTIVE_RELEASE_LAG_RAD = 0.005  # the left (supportive) gripper closes on where a finger's contact moved away
+
 
 @dataclass(frozen=True)
 class HandParams:
@@ -27,7 +29,12 @@ class HandParams:
     it stopped (not the far goal), so opposing fingers centre the object instead of pushing
     it around with equal torques (a neutral equilibrium), still pressing at most max_efforts;
     stall_lag_rad [rad]: a joint whose measured position lags its ramping target by more than
-    this has met something: its target is frozen there (at squeeze_rad past the contact).
+    this has met something: its target is frozen there (at squeeze_rad past the contact);
+    release_lag_rad [rad]: while the command runs, a frozen joint that comes within this of its
+    frozen target presses on nothing any more (the object moved away from it, pushed by the
+    other fingers): it closes on toward the goal, as a force-limited finger does, until it meets
+    something again; 0 keeps a frozen joint where it stopped (``SUPPORTIVE_RELEASE_LAG_RAD``: the
+    stand-in's supportive gripper; the right hand's functional grasps were tuned with 0).
     """
 
     still_speed: float = 0.05
@@ -36,6 +43,7 @@ class HandParams:
     timeout_s: float = 4.0
     squeeze_rad: float = 0.03
     stall_lag_rad: float = 0.02
+    release_lag_rad: float = 0.0
 
 
 class HandController:
@@ -94,8 +102,12 @@ class HandController:
         new_target = target + delta
         for k in range(len(self.joints)):
             if k in self._latched:
-                new_target[k] = target[k]
-                continue
+                if self.params.release_lag_rad <= 0.0 or abs(target[k] - qh[k]) >= self.params.release_lag_rad:
+                    new_target[k] = target[k]  # still pressing on what it met
+                    continue
+                # what it met moved away (nothing holds it back from the squeeze target): close on from there, as
+                # a force-limited finger does
+                self._latched.discard(k)
             lag = target[k] - qh[k]
             if abs(lag) > self.params.stall_lag_rad and np.sign(lag) == np.sign(self._goal[k] - qh[k]):
                 self._latched.add(k)  # met something: press just past where the finger stopped

@@ -1,7 +1,7 @@
 """How an object held still by the supportive gripper creeps: a scripted grasp in the stand-in, for debugging only.
 
 ``.venv/bin/python -m sim.hold_check [--category C] [--instance NAME] [--shift M] [--seconds S]
-[--spinning-friction F] [--squeeze-rad R]``
+[--spinning-friction F] [--squeeze-rad R] [--release-lag R] [--side-regrasp M]``
 
 The object lies as in a demo scene (yaw 0: body axis along world x). The left gripper comes from above, 3 cm below
 the object's top, closing across the body with fingers B and C spread along it, ``--shift`` from the middle of its
@@ -9,8 +9,12 @@ bounding box along the body axis (far enough out, one side finger closes on air)
 ``closed`` targets and efforts, and lifts it 15 cm. Then, the arm still, one JSON line per second: the fingers on the
 object, the summed contact normal force per finger link [N], how far the object has turned in the gripper
 (``left_ee``) since the lift [deg] and about which axis (in ``left_ee``), and how far it moved there [mm].
-``--spinning-friction`` and ``--squeeze-rad`` override the fingers' torsional friction (``sim.robot``) and the hold's
-squeeze past the contact (``sim.hands.HandParams``) for this run. Nothing of it reaches the executive.
+``--spinning-friction``, ``--squeeze-rad`` and ``--release-lag`` override the fingers' torsional friction
+(``sim.robot``), the hold's squeeze past the contact and the supportive gripper's release of a finger whose contact
+moved away (``sim.hands.HandParams``) for this run. ``--side-regrasp`` applies the SupportiveGrasp
+leaf's rule (``skills.grasp.behaviour.SupportiveGraspParams.side_regrasp_m``) to the scripted grasp: where one side
+finger closed on nothing (by the fingers' positions, as the leaf judges it), open, shift that far toward the other
+one along the body, close again. Nothing of it reaches the executive.
 """
 
 from __future__ import annotations
@@ -28,9 +32,13 @@ import sim.robot as sim_robot
 from drivers.types import TrajectoryData
 from sim.backend import SimBackend
 from sim.evaluate import supportive_fingers
-from sim.hands import HandController, HandParams
+from sim.hands import SUPPORTIVE_RELEASE_LAG_RAD, HandController, HandParams
 from sim.scripted_ik import solve_arm_ik
 from skills.errors import InvalidInput
+from skills.grasp.behaviour import gripper_side_fingers
+from skills.grasp.inhand import fingers_hold, missing_side_finger
+from skills.kinematics.model import RobotModel
+from skills.kinematics.robot_config import load_robot_config
 
 LIFT_M = 0.15  # lift above the grasp [m]
 DEPTH_M = 0.03  # the tool frame this far below the object's top [m]
@@ -61,12 +69,26 @@ def _ik(b: SimBackend, T: np.ndarray, seed: dict[str, float]) -> dict[str, float
     return res.q
 
 
-def hold_check(category: str, instance: str, shift_m: float, seconds: int, squeeze_rad: float) -> list[dict[str, Any]]:
-    """Grasp, lift and hold (see the module docstring); one record per second of the hold."""
+def _close(b: SimBackend) -> Any:
+    b.command_hand("left", b.config.hand_preset("left", "closed"), b.config.hand_preset("left", "max_effort_nm"))
+    for _ in range(200):
+        b.step(0.02)
+        settled = b.hand_settled("left")
+        if settled is not None:
+            return settled
+    return None
+
+
+def hold_check(category: str, instance: str, shift_m: float, seconds: int, squeeze_rad: float,
+               side_regrasp_m: float = 0.0,
+               release_lag_rad: float = SUPPORTIVE_RELEASE_LAG_RAD) -> list[dict[str, Any]]:
+    """Grasp, lift and hold (see the module docstring); one record per second of the hold (the first
+    with ``side_shift_m``: how far the side re-grasp moved the grasp along the body)."""
     out: list[dict[str, Any]] = []
     with SimBackend(seed=0) as b:
         for side in ("left", "right"):
-            b.hands[side] = HandController(b.robot, side, HandParams(squeeze_rad=squeeze_rad))
+            release = release_lag_rad if side == "left" else 0.0
+            b.hands[side] = HandController(b.robot, side, HandParams(squeeze_rad=squeeze_rad, release_lag_rad=release))
         b.reset_scene({"category": category, "instance": instance, "yaw_deg": 0.0, "seed": 0})
         b.step(1.0)
         assert b.object is not None
@@ -83,11 +105,29 @@ def hold_check(category: str, instance: str, shift_m: float, seconds: int, squee
         grasp = _ik(b, _pose(p, R), pre)
         _move(b, pre, 1.5)
         _move(b, grasp, 1.0)
-        b.command_hand("left", b.config.hand_preset("left", "closed"), b.config.hand_preset("left", "max_effort_nm"))
-        for _ in range(200):
-            b.step(0.02)
-            if b.hand_settled("left") is not None:
-                break
+        settled = _close(b)
+        moved, after = 0.0, 0.0
+        regrasp: dict[str, float] = {}
+        if side_regrasp_m > 0.0 and settled is not None:
+            model = RobotModel.from_config(load_robot_config())
+            open_q, closed_q = b.config.hand_preset("left", "open"), b.config.hand_preset("left", "closed")
+            hold = fingers_hold(settled.state.as_dict(), open_q, closed_q, settled.stalled)
+            y = missing_side_finger(hold, gripper_side_fingers(model, model.full_q(None)))
+            if y != 0.0:
+                moved = -float(np.sign(y)) * side_regrasp_m
+                b.command_hand("left", open_q, b.config.hand_preset("left", "max_effort_nm"))
+                b.step(1.0)
+                p = p + moved * axis
+                _move(b, pre, 1.0)
+                pre = _ik(b, _pose(p + [0.0, 0.0, 0.12], R), pre)
+                _move(b, pre, 1.0)
+                grasp = _ik(b, _pose(p, R), pre)
+                _move(b, grasp, 1.0)
+                again = _close(b)
+                if again is not None:
+                    after = missing_side_finger(fingers_hold(again.state.as_dict(), open_q, closed_q, again.stalled),
+                                                gripper_side_fingers(model, model.full_q(None)))
+            regrasp = {"loose_y_m": y, "shift_m": moved, "loose_y_after_m": after}
         _move(b, _ik(b, _pose(p + [0.0, 0.0, LIFT_M], R), grasp), 1.5)
         ee = b.config.frames["left_ee"]
 
@@ -108,7 +148,8 @@ def hold_check(category: str, instance: str, shift_m: float, seconds: int, squee
                         "turn_deg": round(float(np.degrees(angle)), 1),
                         "turn_axis_ee": np.round(T0[:3, :3] @ turn / angle, 2).tolist() if angle > 1e-6 else None,
                         "moved_mm": round(1000 * float(np.linalg.norm(T[:3, 3] - T0[:3, 3])), 1),
-                        "lifted": not b.contacts()["table"]})
+                        "lifted": not b.contacts()["table"]}
+                       | ({"side_regrasp": regrasp} if k == 0 and regrasp else {}))
             b.step(1.0)
     return out
 
@@ -121,13 +162,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seconds", type=int, default=6, help="hold this long after the lift [s]")
     ap.add_argument("--spinning-friction", type=float, default=sim_robot.FINGER_SPINNING_FRICTION)
     ap.add_argument("--squeeze-rad", type=float, default=HandParams().squeeze_rad)
+    ap.add_argument("--release-lag", type=float, default=SUPPORTIVE_RELEASE_LAG_RAD,
+                    help="the supportive gripper's HandParams.release_lag_rad (0: a finger stays where it stalled)")
+    ap.add_argument("--side-regrasp", type=float, default=0.0,
+                    help="shift [m] toward the side finger that held when the other closed on nothing (0: off)")
     args = ap.parse_args(argv)
-    if not (args.seconds >= 0 and args.spinning_friction >= 0 and args.squeeze_rad >= 0):
-        print("hold_check: --seconds, --spinning-friction and --squeeze-rad must be >= 0", file=sys.stderr)
+    if not all(v >= 0 for v in (args.seconds, args.spinning_friction, args.squeeze_rad, args.side_regrasp,
+                                args.release_lag)):
+        print("hold_check: --seconds, --spinning-friction, --squeeze-rad, --side-regrasp and --release-lag "
+              "must be >= 0", file=sys.stderr)
         return 2
     sim_robot.FINGER_SPINNING_FRICTION = args.spinning_friction  # read when the robot is loaded
     try:
-        records = hold_check(args.category, args.instance, args.shift, args.seconds, args.squeeze_rad)
+        records = hold_check(args.category, args.instance, args.shift, args.seconds, args.squeeze_rad,
+                             args.side_regrasp, args.release_lag)
     except (RuntimeError, ValueError, OSError, InvalidInput) as e:
         print(f"hold_check: {e}", file=sys.stderr)
         return 2

@@ -18,6 +18,9 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
                                      # registered surface at 32 mm ended functional in 2 of 14 white demos against 3 of 8
                                      # without, and gave three-finger holds no more often (6 of 14 against 4 of 8)
     keep_out_radius_m: 0.0           # off with it (0.08 = plan_handover.min_functional_distance_m was tried together)
+  grasp:
+    side_regrasp_m: 0.015            # one side finger closed on nothing on the table: open, shift 15 mm toward the other, close
+    side_regrasp_tries: 2
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate
   plan_handover:

@@ -102,7 +102,8 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
     sp = tree.skill_params("sample", SampleParams, n_cameras=tree.n_cameras, width_min_m=category.gripper_width_min_m,
                            width_max_m=category.gripper_width_max_m, support_z_m=robot.table.top_z,
                            seed=int(rng.integers(1 << 30)))
-    grasps, cpu = _timed(lambda: sample_supportive_grasps(reg.deformed_mesh, sp))
+    grasps, cpu = _timed(lambda: sample_supportive_grasps(reg.deformed_mesh, sp,
+                                                          keep_out_world=reg.functional_point_world))
     row["supportive_grasp_sampling"] = {"seconds": grasps.seconds, "cpu_s": cpu, "found": grasps.found,
                                         "grasps": len(grasps.grasps), **grasps.details}
     if not grasps.found:
@@ -114,7 +115,8 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
     plan, cpu = _timed(lambda: plan_handover(grasps.grasps, reg.T_world_palm_functional, model, cm, hp,
                                              T_world_object=reg.T_world_object,
                                              object_points_world=np.asarray(reg.deformed_mesh.vertices),
-                                             q_base=q_home))
+                                             q_base=q_home, functional_point_world=reg.functional_point_world,
+                                             functional_pregrasp_offset_m=category.grasp.pregrasp_offset_m))
     row["handover_pose_computation"] = {"seconds": plan.seconds, "cpu_s": cpu, "found": plan.found,
                                         "n_evaluated": plan.n_evaluated}
     if not plan.found:

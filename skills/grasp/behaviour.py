@@ -9,13 +9,15 @@ gripper. The object may move while the fingers close (it does in physics): ``ref
 from __future__ import annotations
 
 import threading
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.grasp.inhand import MIN_SEEN, fingers_hold
+from skills.errors import InvalidInput
+from skills.grasp.inhand import MIN_SEEN, HoldCheck, fingers_hold, missing_side_finger, side_fingers
 from skills.handover.behaviour import HandoverLeafParams
 
 LIFT_M = 0.12
@@ -23,6 +25,44 @@ LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measur
 DIRECT_SEEN_TOL_M = 0.03  # the object moves in the right hand as it closes on it on the table
 PUT_DOWN_CLEARANCE_M = 0.02  # a held object is let go with its lowest point this far above the table
 PUT_DOWN_IK_TRIES = 8  # IK attempts (the current arm, then random references) for a collision-free put-down
+
+
+@dataclass(frozen=True)
+class SupportiveGraspParams:
+    """Settings of the ``SupportiveGrasp`` leaf (``skills.grasp`` in the tree config).
+
+    Attributes:
+        side_regrasp_m: when one side finger (B or C) closes on nothing on the table while finger A and the
+            other stop on the object, open, shift the gripper this far along its y axis toward the finger that
+            held (the object's end lies between the grasp centre and the missing finger) and close again [m];
+            held by A and one side finger the object turns in the gripper once lifted. 0: keep such a hold.
+        side_regrasp_tries: shifts at most per grasp.
+        side_regrasp_keep_off_m: no shift brings the grasp centre closer than this to the functional point
+            (the right hand closes there) [m].
+    """
+
+    side_regrasp_m: float = 0.0
+    side_regrasp_tries: int = 1
+    side_regrasp_keep_off_m: float = 0.06
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.side_regrasp_m <= 0.1:
+            raise InvalidInput(f"side_regrasp_m must lie in [0, 0.1] m, got {self.side_regrasp_m}")
+        if self.side_regrasp_tries < 0:
+            raise InvalidInput(f"side_regrasp_tries must be >= 0, got {self.side_regrasp_tries}")
+        if not self.side_regrasp_keep_off_m >= 0.0:
+            raise InvalidInput(f"side_regrasp_keep_off_m must be >= 0, got {self.side_regrasp_keep_off_m}")
+
+
+def gripper_side_fingers(model: Any, q_full: np.ndarray, hand: str = "left_hand",
+                         frame: str = "left_ee") -> dict[str, float]:
+    """The supportive gripper's side fingers: base joints of ``hand`` (children of an arm joint) off the
+    closing line, with their offsets along ``frame``'s y axis [m] (forward kinematics at ``q_full``)."""
+    joints = model.cfg.groups[hand]
+    pin_model = model.model
+    base = [j for j in joints if pin_model.names[pin_model.parents[pin_model.getJointId(j)]] not in joints]
+    T_inv = np.linalg.inv(model.fk(q_full, model.cfg.frames[frame]))
+    return side_fingers({j: float((T_inv @ model.fk(q_full, j))[1, 3]) for j in base})
 
 
 def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndarray:
@@ -166,15 +206,23 @@ class SupportiveGrasp(SkillBehaviour):
         hold = fingers_hold(closed.state.as_dict(), open_q, closed_q, closed.stalled)
         if not hold.held:
             return Failed("grasp_missed", f"supportive grasp: {hold.reason}", {"closure": hold.closure})
-        failure = actions.move_linear(ctx, "left", translated(grasp.T_world_grasp, (0.0, 0.0, LIFT_M)), cancel,
-                                      "lift")
+        T_grasp = grasp.T_world_grasp
+        params = ctx.tree.skill_params("grasp", SupportiveGraspParams)
+        if params.side_regrasp_m > 0.0:
+            shifted = self._side_regrasp(cancel, kin, params, grasp.T_world_grasp, grasp.T_world_pregrasp, hold, reg)
+            if isinstance(shifted, Failed):
+                return shifted
+            T_grasp, hold = shifted
+            if not hold.held:
+                return Failed("grasp_missed", f"supportive grasp, shifted: {hold.reason}", {"closure": hold.closure})
+        failure = actions.move_linear(ctx, "left", translated(T_grasp, (0.0, 0.0, LIFT_M)), cancel, "lift")
         if failure:
             return failure
         after = actions.measured_q(ctx)
         hold = fingers_hold(after, open_q, closed_q)
         if not hold.held:
             return Failed("grasp_missed", f"object slipped out while lifting: {hold.reason}", {"closure": hold.closure})
-        T_ee_object = np.linalg.inv(grasp.T_world_grasp) @ reg.T_world_object
+        T_ee_object = np.linalg.inv(T_grasp) @ reg.T_world_object
         T_world_ee = kin.model.fk(after, robot.frames["left_ee"])
         frame = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
@@ -195,12 +243,53 @@ class SupportiveGrasp(SkillBehaviour):
             if seen.gone:
                 return Failed("grasp_missed", f"the camera sees through where the object should hang "
                               f"({seen.describe()})", {"points": n_seen, "seen_through": seen.seen_through})
-        actions.record_estimate(ctx, "grasp", T_world_grasp=grasp.T_world_grasp, T_ee_object=T_ee_object)
-        executed = {"T_ee_object": T_ee_object, "T_world_grasp": grasp.T_world_grasp,
+        actions.record_estimate(ctx, "grasp", T_world_grasp=T_grasp, T_ee_object=T_ee_object)
+        executed = {"T_ee_object": T_ee_object, "T_world_grasp": T_grasp,
                     "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
                     "points_seen": n_seen, "closure": hold.closure, "radius_m": actions.object_box(reg)[1]}
         return Done({keys.EXECUTED_GRASP: executed},
                     feedback=f"holding (closure {hold.closure:.2f}, {n_seen} points seen)")
+
+
+    def _side_regrasp(self, cancel: threading.Event, kin: Any, params: SupportiveGraspParams, T_grasp: np.ndarray,
+                      T_pre: np.ndarray, hold: HoldCheck, reg: Any) -> tuple[np.ndarray, HoldCheck] | Failed:
+        """While one side finger closed on nothing: open, shift the gripper toward the other along its y axis
+        (up to the pregrasp, across, down again) and close; returns the grasp pose and the fingers' verdict
+        (unchanged where the shifted grasp is unreachable or comes within ``side_regrasp_keep_off_m`` of the
+        functional point)."""
+        ctx = self.context
+        assert ctx is not None
+        robot = ctx.robot
+        open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
+        efforts = robot.hand_preset("left", "max_effort_nm")
+        q_full = kin.model.full_q(actions.measured_q(ctx))
+        sides = gripper_side_fingers(kin.model, q_full)
+        for _ in range(params.side_regrasp_tries):
+            y = missing_side_finger(hold, sides)
+            if y == 0.0:
+                break
+            shift = actions.translation((0.0, -np.sign(y) * params.side_regrasp_m, 0.0))
+            T_g, T_p = T_grasp @ shift, T_pre @ shift
+            if np.linalg.norm(T_g[:3, 3] - np.asarray(reg.functional_point_world)) < params.side_regrasp_keep_off_m:
+                break
+            left = np.array([actions.measured_q(ctx)[j] for j in robot.groups["left_arm"]])
+            if not (kin.model.ik("left", T_p, q_ref=left, q_full=q_full).found
+                    and kin.model.ik("left", T_g, q_ref=left, q_full=q_full).found):
+                break
+            if ctx.recorder is not None:
+                ctx.recorder.event("side_regrasp", stage=self.STAGE, loose_y_m=round(y, 4),
+                                   shift_m=round(float(-np.sign(y) * params.side_regrasp_m), 4),
+                                   stalled=list(hold.stalled))
+            actions.command_hand(ctx, "left", open_q, efforts)
+            for T, what in ((T_pre, "left hand up (side re-grasp)"), (T_p, "left hand across (side re-grasp)"),
+                            (T_g, "left hand down (side re-grasp)")):
+                failure = actions.move_linear(ctx, "left", T, cancel, what)
+                if failure:
+                    return failure
+            closed = actions.command_hand(ctx, "left", closed_q, efforts)
+            hold = fingers_hold(closed.state.as_dict(), open_q, closed_q, closed.stalled)
+            T_grasp, T_pre = T_g, T_p
+        return T_grasp, hold
 
 
 class DirectExecute(SkillBehaviour):

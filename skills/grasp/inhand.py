@@ -71,6 +71,21 @@ def fingers_hold(positions: dict[str, float], open_q: dict[str, float], closed_q
                      tuple(blocked), closure)
 
 
+def side_fingers(joint_y_m: dict[str, float], min_offset_m: float = 0.005) -> dict[str, float]:
+    """The gripper's side fingers: of its base joints (name -> offset along the gripper's y axis [m], e.g.
+    from forward kinematics in the tool frame), those this far or farther off the closing line, with their
+    offsets (finger A lies on the line; B and C either side of it)."""
+    return {j: y for j, y in joint_y_m.items() if abs(y) >= min_offset_m}
+
+
+def missing_side_finger(hold: HoldCheck, sides: dict[str, float]) -> float:
+    """The y offset [m] of the one side finger that closed on nothing while the others stopped on the object,
+    or 0.0 when both (or neither) stopped: held by finger A and one side finger, an object turns in the
+    gripper about the line through the two contacts."""
+    loose = [y for j, y in sides.items() if j not in hold.stalled]
+    return loose[0] if hold.held and len(loose) == 1 and len(sides) > 1 else 0.0
+
+
 def depth_points_world(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, stride: int = 2) -> np.ndarray:
     """(N, 3) world points of the valid depth pixels (every ``stride``-th row and column) [m]."""
     d = depth[::stride, ::stride]

@@ -24,3 +24,18 @@ def test_a_grasp_on_the_body_holds_with_all_three_fingers_and_a_bad_flag_exits_2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and all(line.startswith("hold_check: ") for line in err)
     json.dumps(records)  # the records are plain JSON
+
+
+@pytest.mark.slow
+def test_a_side_finger_whose_contact_moved_away_closes_on_and_the_side_regrasp_adds_the_missing_one() -> None:
+    # 4 cm toward the bottle's head, finger C first meets the bottle and is pushed off it as A and B centre it:
+    # kept where it stalled it presses on nothing (A and B alone hold it); released, it closes on to the bottle
+    frozen = hold_check("spray_bottle", "white", 0.04, 0, 0.03, release_lag_rad=0.0)
+    released = hold_check("spray_bottle", "white", 0.04, 0, 0.03)
+    assert frozen[0]["fingers"] == "AB" and released[0]["fingers"] == "ABC"
+    # 6 cm out, finger B lies past the bottle's end and closes on nothing; 15 mm back along the body all three hold
+    records = hold_check("spray_bottle", "white", 0.06, 1, 0.03, side_regrasp_m=0.015)
+    assert records[0]["side_regrasp"] == {"loose_y_m": pytest.approx(0.032, abs=1e-6), "shift_m": -0.015,
+                                          "loose_y_after_m": 0.0}
+    assert all(r["fingers"] == "ABC" and r["lifted"] for r in records)
+    assert records[-1]["turn_deg"] < 1.0
