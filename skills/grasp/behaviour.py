@@ -39,17 +39,24 @@ class SupportiveGraspParams:
         side_regrasp_tries: shifts at most per grasp.
         side_regrasp_keep_off_m: no shift brings the grasp centre closer than this to the functional point
             (the right hand closes there) [m].
+        side_regrasp_categories: the object categories it applies to (empty: all).
     """
 
     side_regrasp_m: float = 0.0
     side_regrasp_tries: int = 1
     side_regrasp_keep_off_m: float = 0.06
+    side_regrasp_categories: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.side_regrasp_m <= 0.1:
             raise InvalidInput(f"side_regrasp_m must lie in [0, 0.1] m, got {self.side_regrasp_m}")
         if self.side_regrasp_tries < 0:
             raise InvalidInput(f"side_regrasp_tries must be >= 0, got {self.side_regrasp_tries}")
+        if isinstance(self.side_regrasp_categories, str) or not all(
+                isinstance(c, str) for c in self.side_regrasp_categories):
+            raise InvalidInput(f"side_regrasp_categories must be a list of category names, got "
+                               f"{self.side_regrasp_categories!r}")
+        object.__setattr__(self, "side_regrasp_categories", tuple(self.side_regrasp_categories))
         if not self.side_regrasp_keep_off_m >= 0.0:
             raise InvalidInput(f"side_regrasp_keep_off_m must be >= 0, got {self.side_regrasp_keep_off_m}")
 
@@ -208,7 +215,8 @@ class SupportiveGrasp(SkillBehaviour):
             return Failed("grasp_missed", f"supportive grasp: {hold.reason}", {"closure": hold.closure})
         T_grasp = grasp.T_world_grasp
         params = ctx.tree.skill_params("grasp", SupportiveGraspParams)
-        if params.side_regrasp_m > 0.0:
+        if params.side_regrasp_m > 0.0 and (not params.side_regrasp_categories
+                                            or ctx.category.name in params.side_regrasp_categories):
             shifted = self._side_regrasp(cancel, kin, params, grasp.T_world_grasp, grasp.T_world_pregrasp, hold, reg)
             if isinstance(shifted, Failed):
                 return shifted

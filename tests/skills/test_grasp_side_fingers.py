@@ -49,3 +49,6 @@ def test_side_regrasp_settings_are_validated():
         SupportiveGraspParams(side_regrasp_m=-0.01)
     with pytest.raises(InvalidInput):
         SupportiveGraspParams(side_regrasp_tries=-1)
+    assert SupportiveGraspParams(side_regrasp_categories=["spray_bottle"]).side_regrasp_categories == ("spray_bottle",)
+    with pytest.raises(InvalidInput, match="category names"):
+        SupportiveGraspParams(side_regrasp_categories="spray_bottle")
