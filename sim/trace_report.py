@@ -157,6 +157,8 @@ def supportive_holds(lines: list[dict[str, Any]]) -> list[dict[str, Any]]:
         t1 = next((g["t"] for g, before in zip(hands[k + 1:], prev[k + 1:], strict=True) if g.get("side") == "left"
                    and before is not None and float(g.get("mean_position", 0.0)) < before - STEP_RAD), lines[-1]["t"])
         held = [x for x in poses if start["t"] <= x["t"] <= t1 and _left_fingers(x)]
+        if not held:
+            continue  # the hand opened again before the fingers settled (e.g. the leaf's side re-grasp)
         r0 = Rotation.from_quat(start["in_left_ee"]["q"])
         turns = [float(np.degrees((r0.inv() * Rotation.from_quat(x["in_left_ee"]["q"])).magnitude())) for x in held]
         out.append({"t": h["t"], "fingers": _left_fingers(start),

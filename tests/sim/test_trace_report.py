@@ -104,6 +104,9 @@ def test_holds_name_the_fingers_on_the_object_and_its_turn_in_the_gripper(tmp_pa
     lines += [_pose(10.0 + 0.1 * k, ["table"]) | {"in_left_ee": {"p": [0, 0, 0.2], "q": [0, 0, 0, 1]}}
               for k in range(1, 20)]
     lines.append(_hand(12.0, "left", -0.15, ["table"]))
+    lines.append(_hand(14.0, "left", 0.65, ["table"]))  # opens again before it settled (the side re-grasp): no hold,
+    lines.append(_hand(14.5, "left", -0.15, ["table"]))  # though the open fingers still touch it
+    lines += [_held(14.5 + 0.1 * k, two, 0.0) for k in range(1, 20)]
     lines.append(_hand(20.0, "left", 0.65, ["table"]))  # A and C only: it turns 40 deg, then C lets go of it
     lines += [_held(20.0 + 0.1 * k, two, max(0.0, 2.0 * (k - 10))) for k in range(1, 31)]
     lines += [_held(23.0 + 0.1 * k, ["left_finger_a_distal"], 40.0) for k in range(1, 10)]
