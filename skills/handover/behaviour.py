@@ -20,6 +20,21 @@ HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a litt
 TRANSIT_TOUCH_M = 0.06  # right-hand spheres this close to f* may touch the held object before the approach [m]
 
 
+def right_pregrasp(kin: Any, T_pre: np.ndarray, f_star: np.ndarray, q_right_ref: np.ndarray, q_full: np.ndarray,
+                   q_left: np.ndarray) -> Any | None:
+    """The right arm's collision-free IK solution for the functional pregrasp ``T_pre`` of ``f_star`` with the left
+    arm at ``q_left``, as the Handover leaf moves there (the caller sets the held object on the collision model),
+    or None: the solution nearest ``q_right_ref`` first, then ``PREGRASP_IK_TRIES - 1`` from random references;
+    only the right fingertips within ``TRANSIT_TOUCH_M`` of f* may come close to the held object."""
+    from skills.kinematics.collision import AllowedContact
+
+    f = f_star[:3, 3]
+    near = (AllowedContact("right_hand", (float(f[0]), float(f[1]), float(f[2])), TRANSIT_TOUCH_M),)
+    return actions.collision_free_ik(kin, "right", T_pre, q_right_ref, q_full, PREGRASP_IK_TRIES,
+                                     np.random.default_rng(0), allowed=near,
+                                     q_check=kin.model.with_arm(q_full, "left", q_left))
+
+
 @dataclass(frozen=True)
 class HandoverLeafParams:
     """Settings of the ``Handover`` leaf (``skills.handover`` in the tree config).
@@ -196,9 +211,7 @@ class Handover(SkillBehaviour):
         grasp = ctx.category.grasp
 
         def pregrasp(q_left: np.ndarray) -> Any:  # the solution nearest q_right first, then from random references
-            return actions.collision_free_ik(kin, "right", T_pre, plan.q_right, q_full, PREGRASP_IK_TRIES,
-                                             np.random.default_rng(0), allowed=near,
-                                             q_check=kin.model.with_arm(q_full, "left", q_left))
+            return right_pregrasp(kin, T_pre, plan.f_star, plan.q_right, q_full, q_left)
 
         def run(*moves: tuple[Any, str, bool, float]) -> Failed | None:  # (path, what, along it, speed) in turn
             actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())

@@ -10,6 +10,7 @@ import numpy as np
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from skills.handover.behaviour import right_pregrasp
 from skills.plan_handover.algorithm import replan_from_grasp
 from skills.plan_handover.params import HandoverParams
 from skills.refine.correction import applied_in_hand_pose
@@ -63,7 +64,10 @@ class Refine(SkillBehaviour):
         actions.set_obstacles(kin, None)
         check = kin.collision.check(q_handover, _touch(f_prime)) if ik.found and pre.found else None
         free = check is not None and check.free
-        if free:
+        if free and self._pregrasp(kin, reg, T_ee_object_actual, f_prime, ik.q, q_full, plan.q_left) is None:
+            free = False
+            why_not = "the right pregrasp of f' has no collision-free IK beside the held object at q*; "
+        elif free:
             why_not = ""
         elif check is not None:
             why_not = f"f' collides at q* ({check.reason}); "
@@ -89,9 +93,29 @@ class Refine(SkillBehaviour):
             return Failed("handover_infeasible", f"after in-hand correction: {why_not}{replanned.reason}",
                           {"rejected": replanned.rejected, "T_view_deg": result.rotation_deg,
                            "T_view_m": result.translation_m}, components)
+        assert replanned.f_star is not None and replanned.q_right is not None and replanned.q_left is not None
+        if self._pregrasp(kin, reg, T_ee_object_actual, replanned.f_star, replanned.q_right, q_full,
+                          replanned.q_left) is None:
+            return Failed("handover_infeasible", f"after in-hand correction: {why_not}the re-planned handover's "
+                          "right pregrasp has no collision-free IK beside the held object",
+                          {"T_view_deg": result.rotation_deg, "T_view_m": result.translation_m}, components)
         return Done({keys.IN_HAND: result, keys.PLAN: _replace(replanned, grasp_index=plan.grasp_index),
                      keys.EXECUTED_GRASP: executed}, components, feedback=feedback + ", handover re-planned")
 
+
+
+    def _pregrasp(self, kin: Any, reg: Any, T_ee_object: np.ndarray, f: np.ndarray, q_right_ref: np.ndarray,
+                  q_full: np.ndarray, q_left: np.ndarray) -> Any | None:
+        """The right pregrasp of ``f`` as the Handover leaf will look for it (the object held as its spheres)."""
+        ctx = self.context
+        assert ctx is not None
+        centres, radii = actions.object_spheres(reg)
+        kin.collision.set_held_object(radii, centres @ T_ee_object[:3, :3].T + T_ee_object[:3, 3])
+        try:
+            return right_pregrasp(kin, f @ actions.translation(ctx.category.grasp.pregrasp_offset_m), f, q_right_ref,
+                                  q_full, q_left)
+        finally:
+            kin.collision.set_held_object(None)
 
 
 def _touch(T_world_palm: np.ndarray) -> tuple[Any, ...]:
