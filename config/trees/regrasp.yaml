@@ -35,6 +35,7 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     carry_speed: 0.5                 # share of the velocity limits while the left hand carries the object
     remeasure: true                  # in-hand ICP again at the handover pose: is the object still there?
     follow_remeasure: false          # and move f* with it (noisier there than at the view pose)
+    squeeze_on_release: true         # the right hand closes again as the left lets go (white: held 4 of 6, against 2 of 6)
     moved_deg: 12.0                  # a re-measurement turned this far from the refined pose: measure it again (the grasp
                                      # holds ~4 deg; turns of 11 and 18 deg went unanswered at 25 and the bottle fell)
     moved_m: 0.05                    # its translation there reads 8-16 mm more than the truth (ten traced runs)

@@ -58,6 +58,8 @@ class HandoverLeafParams:
             slid in the left gripper on the way: the right hand does not try, the tree measures the object again
             at a view pose (``functional_grasp_missed`` with the left hand still holding it).
         seen_tol_m: the final check looks for the object within this of where the right hand should hold it [m].
+        squeeze_on_release: the right hand closes again as soon as the left hand has opened (before the left arm
+            backs away), on the object that has just settled into it.
     """
 
     carry_speed: float = 0.5
@@ -70,6 +72,7 @@ class HandoverLeafParams:
     moved_deg: float = 12.0
     moved_m: float = 0.05
     seen_tol_m: float = 0.025
+    squeeze_on_release: bool = False
 
     def __post_init__(self) -> None:
         if not 0.0 < self.carry_speed <= 1.0:
@@ -181,6 +184,9 @@ class Handover(SkillBehaviour):
         T_world_object = T_world_left @ self._T_ee_object
         T_palm_object = np.linalg.inv(kin.model.fk(q_closed, robot.frames["right_palm_center"])) @ T_world_object
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
+        if self._params.squeeze_on_release:
+            # the object settles into the right hand as the left lets go: fingers whose contact moved close on
+            actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
         kin.collision.set_held_object(None)  # the right hand holds it now
         failure = self._left_away(cancel, kin, T_world_left, T_world_object, reg)
         if failure is not None and cancel.is_set():
