@@ -20,7 +20,7 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     keep_out_radius_m: 0.0           # off with it (0.08 = plan_handover.min_functional_distance_m was tried together)
   grasp:
     side_regrasp_m: 0.015            # one side finger closed on nothing on the table: open, shift 15 mm toward the other,
-    side_regrasp_tries: 2            # close again (white bottle: all three fingers held after each of 4 shifts)
+    side_regrasp_tries: 2            # close again (with the gripper's release: white first holds by all three 6 of 8)
     side_regrasp_categories: [spray_bottle]  # the can's shifted grasps missed it on the table in 3 of 4
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate

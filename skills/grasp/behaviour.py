@@ -258,7 +258,6 @@ class SupportiveGrasp(SkillBehaviour):
         return Done({keys.EXECUTED_GRASP: executed},
                     feedback=f"holding (closure {hold.closure:.2f}, {n_seen} points seen)")
 
-
     def _side_regrasp(self, cancel: threading.Event, kin: Any, params: SupportiveGraspParams, T_grasp: np.ndarray,
                       T_pre: np.ndarray, hold: HoldCheck, reg: Any) -> tuple[np.ndarray, HoldCheck] | Failed:
         """While one side finger closed on nothing: open, shift the gripper toward the other along its y axis

@@ -102,8 +102,6 @@ class Refine(SkillBehaviour):
         return Done({keys.IN_HAND: result, keys.PLAN: _replace(replanned, grasp_index=plan.grasp_index),
                      keys.EXECUTED_GRASP: executed}, components, feedback=feedback + ", handover re-planned")
 
-
-
     def _pregrasp(self, kin: Any, reg: Any, T_ee_object: np.ndarray, f: np.ndarray, q_right_ref: np.ndarray,
                   q_full: np.ndarray, q_left: np.ndarray) -> Any | None:
         """The right pregrasp of ``f`` as the Handover leaf will look for it (the object held as its spheres)."""
