@@ -110,9 +110,10 @@ def hold_check(category: str, instance: str, shift_m: float, seconds: int, squee
         regrasp: dict[str, float] = {}
         if side_regrasp_m > 0.0 and settled is not None:
             model = RobotModel.from_config(load_robot_config())
+            sides = gripper_side_fingers(model, model.full_q(None))
             open_q, closed_q = b.config.hand_preset("left", "open"), b.config.hand_preset("left", "closed")
             hold = fingers_hold(settled.state.as_dict(), open_q, closed_q, settled.stalled)
-            y = missing_side_finger(hold, gripper_side_fingers(model, model.full_q(None)))
+            y = missing_side_finger(hold, sides)
             if y != 0.0:
                 moved = -float(np.sign(y)) * side_regrasp_m
                 b.command_hand("left", open_q, b.config.hand_preset("left", "max_effort_nm"))
@@ -126,7 +127,7 @@ def hold_check(category: str, instance: str, shift_m: float, seconds: int, squee
                 again = _close(b)
                 if again is not None:
                     after = missing_side_finger(fingers_hold(again.state.as_dict(), open_q, closed_q, again.stalled),
-                                                gripper_side_fingers(model, model.full_q(None)))
+                                                sides)
             regrasp = {"loose_y_m": y, "shift_m": moved, "loose_y_after_m": after}
         _move(b, _ik(b, _pose(p + [0.0, 0.0, LIFT_M], R), grasp), 1.5)
         ee = b.config.frames["left_ee"]

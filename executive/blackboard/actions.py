@@ -180,6 +180,13 @@ def object_box(registration: Any) -> tuple[np.ndarray, float]:
     return center, float(np.linalg.norm(v - center, axis=1).max())
 
 
+def held_spheres(registration: Any, T_ee_object: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`object_spheres` of an object held at ``T_ee_object`` (4, 4) in the left gripper, as
+    ``CollisionModel.set_held_object`` takes them: (radii (K,), centres (K, 3) in ``left_ee``)."""
+    centres, radii = object_spheres(registration)
+    return radii, transform_points(T_ee_object, centres)
+
+
 def object_spheres(registration: Any, k: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """K spheres covering the registered mesh, in its object frame: the vertices cut into K slabs along
     their principal axis, each slab's box centre and bounding radius. Returns (centres (K, 3), radii (K,))."""

@@ -159,8 +159,7 @@ class Prepare(SkillBehaviour):
                               np.asarray(reg.mesh_in_object_frame().vertices), robot.table.top_z, PUT_DOWN_CLEARANCE_M)
         T_above = translated(T_put, (0.0, 0.0, LIFT_M))
         # the held object must not drag over the table on the way
-        centres, radii = actions.object_spheres(reg)
-        kin.collision.set_held_object(radii, actions.transform_points(T_ee_object, centres))
+        kin.collision.set_held_object(*actions.held_spheres(reg, T_ee_object))
         try:
             q = actions.measured_q(ctx)
             above = actions.collision_free_ik(kin, "left", T_above,

@@ -99,10 +99,9 @@ class Handover(SkillBehaviour):
         actions.set_obstacles(kin, None)
         # the held object as a few spheres while the arms move to the handover pose (it must not drag over the
         # table nor hit the right arm); the right hand may come close near f*
-        centres, radii = actions.object_spheres(reg)
         T_ee_object = inputs[keys.EXECUTED_GRASP]["T_ee_object"]
         self._T_ee_object = T_ee_object  # the object in the left gripper: refined, then re-measured at h*
-        self._held = (radii, centres @ T_ee_object[:3, :3].T + T_ee_object[:3, 3])
+        self._held = actions.held_spheres(reg, T_ee_object)
         kin.collision.set_held_object(*self._held)
         try:
             return self._execute(inputs, cancel, kin)

@@ -107,8 +107,7 @@ class Refine(SkillBehaviour):
         """The right pregrasp of ``f`` as the Handover leaf will look for it (the object held as its spheres)."""
         ctx = self.context
         assert ctx is not None
-        centres, radii = actions.object_spheres(reg)
-        kin.collision.set_held_object(radii, centres @ T_ee_object[:3, :3].T + T_ee_object[:3, 3])
+        kin.collision.set_held_object(*actions.held_spheres(reg, T_ee_object))
         try:
             return right_pregrasp(kin, f @ actions.translation(ctx.category.grasp.pregrasp_offset_m), f, q_right_ref,
                                   q_full, q_left)
