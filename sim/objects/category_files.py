@@ -42,7 +42,7 @@ R_BASE = {"spray_bottle": np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0,
 # rotation R = Rz(yaw) R_BASE Rx(roll) in the object frame, the palm centre's offset from the functional
 # point in the palm frame [m], the closed finger targets [rad] (the fingers stop on contact under their efforts)
 GRASP: dict[str, dict[str, Any]] = {
-    "spray_bottle": {"yaw_deg": -4.64, "roll_deg": -9.18, "offset_m": (-0.0609, -0.0384, -0.0701),
+    "spray_bottle": {"yaw_deg": -4.64, "roll_deg": -9.18, "offset_m": (-0.0519, -0.0384, -0.0701),
                      "closed": (1.49, 1.281, 0.415, 0.778, 1.58, 1.192, 1.032, 1.215, 1.168, 1.566, 1.42)},
     "watering_can": {"yaw_deg": -9.12, "roll_deg": 5.52, "offset_m": (-0.0122, -0.0219, -0.0116),
                      "closed": (0.865, 0.137, 0.0, 1.58, 1.446, 1.58, 1.44, 1.461, 0.939, 1.58, 1.254)},
@@ -64,6 +64,10 @@ FINGERS_OPEN = {"spray_bottle": [0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.
 EFFORT_NM = {"spray_bottle": [6.0, 6.0, 4.0, 3.0, 2.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0],
              "watering_can": [6.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]}
 GRIPPER_WIDTH_M = {"spray_bottle": (0.015, 0.10), "watering_can": (0.015, 0.14)}
+# joints that must stop short of ``closed`` (on the object) for the grasp to hold: the spray bottle's thumb (over 10
+# handovers of traced white-bottle demos, where it closed fully the bottle fell when the left hand let go in 5 of 5;
+# where it stopped on the handle the right hand held it in 2 of 5)
+HOLD_JOINTS = {"spray_bottle": ["right_thumb_joint0"], "watering_can": []}
 EXTENT_MARGIN = 0.15
 
 
@@ -72,10 +76,13 @@ def functional_grasp(category: str, point: np.ndarray) -> dict[str, Any]:
     R = R_OBJECT_PALM[category]
     xyz = np.asarray(point) + R @ PALM_FROM_POINT_M[category]
     quat = Rotation.from_matrix(R).as_quat()
-    return {"frame": "right_palm_center", "xyz": [round(float(v), 6) for v in xyz],
-            "quat_xyzw": [round(float(v), 6) for v in quat], "pregrasp_offset_m": PREGRASP_OFFSET_M[category],
-            "joints": RIGHT_HAND, "open": FINGERS_OPEN[category], "closed": FINGERS_CLOSED[category],
-            "max_effort_nm": EFFORT_NM[category]}
+    block = {"frame": "right_palm_center", "xyz": [round(float(v), 6) for v in xyz],
+             "quat_xyzw": [round(float(v), 6) for v in quat], "pregrasp_offset_m": PREGRASP_OFFSET_M[category],
+             "joints": RIGHT_HAND, "open": FINGERS_OPEN[category], "closed": FINGERS_CLOSED[category],
+             "max_effort_nm": EFFORT_NM[category]}
+    if HOLD_JOINTS[category]:
+        block["hold_joints"] = HOLD_JOINTS[category]
+    return block
 
 
 def size_prior(folder: Path) -> dict[str, list[float]]:

@@ -242,17 +242,31 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check-held-out", action="store_true",
                     help="only run the committed grasp, placed exactly, on the held-out instances and print the "
                          "stand-in's verdicts (an evaluation: the search never sees them)")
+    ap.add_argument("--check-training", action="store_true",
+                    help="only run the committed grasp, placed exactly, on the canonical model and every training "
+                         "instance: the open hand's clearance and the stand-in's verdict per instance, then a summary")
     args = ap.parse_args(argv)
     cat = load_category(args.category)
-    if args.check_held_out:
+    if args.check_held_out or args.check_training:
         bench = Bench(cat, args.clearance_mm / 1000.0, args.holder_force_n)
+        folders = (cat.instance_folders("test") if args.check_held_out
+                   else [cat.canonical().folder, *cat.instance_folders("train")])
+        cand = current(args.category)
+        rows = []
         try:
-            for folder in cat.instance_folders("test"):
-                out = bench.trial(load_instance(folder), current(args.category))
+            for folder in folders:
+                inst = load_instance(folder)
+                out = {**bench.trial(inst, cand), "clearance_mm": 1000 * bench.clearance(inst, cand)}
+                rows.append(out)
                 print(json.dumps({"instance": folder.name, **{k: round(float(v), 1) if isinstance(v, float) else v
                                                               for k, v in out.items()}}))
         finally:
             bench.close()
+        judged = [judged_mm(args.category, r) for r in rows]
+        print(json.dumps({"functional": sum(bool(r["functional"]) for r in rows), "of": len(rows),
+                          "judged_mm_median": round(float(np.median(judged)), 1),
+                          "judged_mm_max": round(float(max(judged)), 1),
+                          "clearance_mm_min": round(float(min(r["clearance_mm"] for r in rows)), 1)}))
         return 0
     rng = np.random.default_rng(args.seed)
     canonical = cat.canonical()

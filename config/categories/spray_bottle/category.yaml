@@ -4,7 +4,7 @@ category: spray_bottle
 canonical: canonical
 functional_grasp:
   frame: right_palm_center
-  xyz: [-0.024523, -0.055598, 0.13436]
+  xyz: [-0.023795, -0.046627, 0.13436]
   quat_xyzw: [0.476564, 0.439453, 0.516172, 0.559763]
   pregrasp_offset_m: [-0.06, 0.0, -0.03]
   joints: [right_thumb_joint0, right_thumb_joint1, right_thumb_joint2, right_index_joint1, right_index_joint2, right_middle_joint1,
@@ -12,8 +12,6 @@ functional_grasp:
   open: [0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
   closed: [1.49, 1.281, 0.415, 0.778, 1.58, 1.192, 1.032, 1.215, 1.168, 1.566, 1.42]
   max_effort_nm: [6.0, 6.0, 4.0, 3.0, 2.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]
-  # the thumb must stop on the handle: over 10 handovers of traced white-bottle demos, where it closed fully the
-  # bottle fell when the left hand let go in 5 of 5; where it stopped on the handle the right hand held it in 2 of 5
   hold_joints: [right_thumb_joint0]
 supportive_gripper: {width_min_m: 0.015, width_max_m: 0.1}
 perception:
