@@ -40,7 +40,9 @@ R_BASE = {"spray_bottle": np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0,
           "watering_can": np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])}
 # the functional grasps found by `python -m sim.objects.functional_search` (see ARTIFACTS.md): palm
 # rotation R = Rz(yaw) R_BASE Rx(roll) in the object frame, the palm centre's offset from the functional
-# point in the palm frame [m], the closed finger targets [rad] (the fingers stop on contact under their efforts)
+# point in the palm frame [m], the closed finger targets [rad] (the fingers stop on contact under their efforts);
+# the spray bottle's palm sits 9 mm closer along its normal than the search's pick (-60.9 mm: it ranked by clearance;
+# see ARTIFACTS.md, "The palm 9 mm deeper")
 GRASP: dict[str, dict[str, Any]] = {
     "spray_bottle": {"yaw_deg": -4.64, "roll_deg": -9.18, "offset_m": (-0.0519, -0.0384, -0.0701),
                      "closed": (1.49, 1.281, 0.415, 0.778, 1.58, 1.192, 1.032, 1.215, 1.168, 1.566, 1.42)},
