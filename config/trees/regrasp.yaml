@@ -6,7 +6,8 @@ attempts:                     # bounded retries: the tree always ends
   replan: 2                   # re-perceive and re-plan after grasp_missed / object_dropped / handover_infeasible from refine
                               # / functional_grasp_missed once RetryHandover gave up (the object is put back first)
   perceive: 3                 # re-capture after perception failures / registration_diverged
-  planning: 2                 # re-sample with more virtual cameras after no_supportive_grasp / handover_infeasible
+  planning: 3                 # re-sample with more virtual cameras after no_supportive_grasp / handover_infeasible
+                              # (1, 3, 5 cameras: the spray grasp with the palm closer finds fewer handovers)
   view: 3                     # other view poses after refinement_failed
   handover: 3                 # measure the held object again and hand it over again after functional_grasp_missed
 n_cameras: 1                  # virtual top cameras of the first grasp sampling
