@@ -239,12 +239,14 @@ def main(argv: list[str] | None = None) -> int:
                     help="sample around the committed grasp (offsets +-8 mm, yaw/roll +-8 deg, fingers +-0.2 rad) "
                          "and rank the candidates functional on every instance by their worst judged distance "
                          "(index tip or palm to the functional point) instead of by clearance")
-    ap.add_argument("--check-held-out", action="store_true",
-                    help="only run the committed grasp, placed exactly, on the held-out instances and print the "
-                         "stand-in's verdicts (an evaluation: the search never sees them)")
-    ap.add_argument("--check-training", action="store_true",
-                    help="only run the committed grasp, placed exactly, on the canonical model and every training "
-                         "instance: the open hand's clearance and the stand-in's verdict per instance, then a summary")
+    check = ap.add_mutually_exclusive_group()
+    check.add_argument("--check-held-out", action="store_true",
+                       help="only run the committed grasp, placed exactly, on the held-out instances and print the "
+                            "stand-in's verdicts (an evaluation: the search never sees them)")
+    check.add_argument("--check-training", action="store_true",
+                       help="only run the committed grasp, placed exactly, on the canonical model and every training "
+                            "instance: the open hand's clearance and the stand-in's verdict per instance, then a "
+                            "summary")
     args = ap.parse_args(argv)
     cat = load_category(args.category)
     if args.check_held_out or args.check_training:
