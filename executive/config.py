@@ -11,6 +11,7 @@ import yaml
 
 from skills.errors import ConfigError
 from skills.kinematics.robot_config import CONFIG_DIR
+from skills.objects.instance import CATEGORIES
 
 T = TypeVar("T")
 
@@ -44,6 +45,9 @@ class TreeConfig:
         n_cameras_step: cameras added per planning retry.
         direct: try the direct functional grasp from the table first.
         skills: per-skill parameter overrides {skill: {param: value}}.
+        categories: per-category overrides on top of ``skills`` {category: {skill: {param: value}}}
+            (a category's shape decides some settings, e.g. which supportive grasps hold it); applied
+            by :meth:`for_category`.
     """
 
     tick_hz: float = 20.0
@@ -54,6 +58,7 @@ class TreeConfig:
     n_cameras_step: int = 2
     direct: bool = True
     skills: dict[str, dict[str, Any]] = field(default_factory=dict)
+    categories: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.tick_hz > 0:
@@ -62,10 +67,34 @@ class TreeConfig:
             raise ConfigError(f"timeout_s must be positive, got {self.timeout_s}")
         if self.workers < 1:
             raise ConfigError(f"workers must be >= 1, got {self.workers}")
+        for where, overrides in (("skills", self.skills),
+                                 *((f"categories.{c}", o) for c, o in _mapping(self.categories, "categories").items())):
+            for skill, values in _mapping(overrides, where).items():
+                _mapping(values, f"{where}.{skill}")
+        unknown = sorted(set(self.categories) - set(CATEGORIES))
+        if unknown:
+            raise ConfigError(f"categories: unknown categor{'y' if len(unknown) == 1 else 'ies'} {unknown}; "
+                              f"valid: {', '.join(CATEGORIES)}")
+
+    def for_category(self, category: str) -> TreeConfig:
+        """This config with ``categories[category]``'s overrides merged into ``skills`` (per parameter)."""
+        extra = self.categories.get(category, {})
+        if not extra:
+            return self
+        merged = {skill: dict(values) for skill, values in self.skills.items()}
+        for skill, values in extra.items():
+            merged.setdefault(skill, {}).update(values)
+        return dataclasses.replace(self, skills=merged)
 
     def skill_params(self, skill: str, params_type: type[T], **defaults: Any) -> T:
         """Build ``params_type`` (a frozen dataclass) from defaults plus this config's overrides."""
         return build_dataclass(params_type, {**defaults, **self.skills.get(skill, {})}, f"skills.{skill}")
+
+
+def _mapping(value: Any, where: str) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where}: expected a mapping, got {type(value).__name__}")
+    return value
 
 
 def build_dataclass(cls: type[T], data: Any, section: str) -> T:

@@ -91,8 +91,8 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
     from trees.regrasp import create_regrasp_tree
 
     robot = robot or load_robot_config()
-    tree_cfg = options.tree_config or load_tree_config(tree=options.tree)
     category = load_category(options.category)
+    tree_cfg = (options.tree_config or load_tree_config(tree=options.tree)).for_category(category.name)
     recorder = RunRecorder(options.record_dir, options.seed) if options.record_dir else None
     progress = Progress(quiet=options.quiet)
     t0 = time.perf_counter()

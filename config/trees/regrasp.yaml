@@ -45,3 +45,9 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
   refine:
     min_correction_deg: 7.0          # a smaller in-hand correction (and under 6 mm) is within the measurement's own
     min_correction_m: 0.006          # error: the grasp's estimate stays (it moved 1-6 mm estimates to 7-9 mm)
+categories:                   # per-category overrides on top of skills: {category: {skill: {param: value}}}
+  watering_can:
+    sample:
+      side_finger_offset_m: 0.032    # both side fingers on the can's surface: first supportive holds by all three fingers
+                                     # in 4 of 4 light_green demos (0 of 4 without), turning under 6 deg in 2 of them
+                                     # (none without: 25-134 deg)

@@ -62,7 +62,7 @@ def build_tree(category: str, seed: int) -> Any:
     from skills.objects.category import load_category
     from trees.regrasp import create_regrasp_tree
 
-    cfg = load_tree_config()
+    cfg = load_tree_config().for_category(category)
     context = SkillContext(client=None, pool=ParkedPool(), robot=load_robot_config(),
                            category=load_category(category), tree=cfg, rng=np.random.default_rng(seed))
     runner = Runner(create_regrasp_tree(cfg), context, cfg)

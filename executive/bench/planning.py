@@ -307,7 +307,8 @@ def run(args: argparse.Namespace) -> int:
     tree = load_tree_config()
     report: dict[str, Any] = {"targets_s": TARGETS_S, "categories": {}}
     for c in cats:
-        report["categories"][c] = run_category(c, tuple(args.yaws or ()), seed, args.repeat, kin, tree, args.instance)
+        report["categories"][c] = run_category(c, tuple(args.yaws or ()), seed, args.repeat, kin, tree.for_category(c),
+                                                 args.instance)
     overall: dict[str, Any] = {}
     for comp in TARGETS_S:
         secs = [r[comp]["seconds"] for d in report["categories"].values() for s in d["scenes"] for r in s["runs"]
