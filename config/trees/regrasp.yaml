@@ -6,8 +6,9 @@ attempts:                     # bounded retries: the tree always ends
   replan: 2                   # re-perceive and re-plan after grasp_missed / object_dropped / handover_infeasible from refine
                               # / functional_grasp_missed once RetryHandover gave up (the object is put back first)
   perceive: 3                 # re-capture after perception failures / registration_diverged
-  planning: 3                 # re-sample with more virtual cameras after no_supportive_grasp / handover_infeasible
-                              # (1, 3, 5 cameras: the spray grasp with the palm closer finds fewer handovers)
+  planning: 5                 # re-sample with more virtual cameras after no_supportive_grasp / handover_infeasible
+                              # (1, 3, 5, 7, 9 cameras: the spray grasp with the palm closer and the can's grasps with
+                              # both side fingers on it find fewer handovers; a light_green scene found none in three)
   view: 3                     # other view poses after refinement_failed
   handover: 3                 # measure the held object again and hand it over again after functional_grasp_missed
 n_cameras: 1                  # virtual top cameras of the first grasp sampling
@@ -51,3 +52,7 @@ categories:                   # per-category overrides on top of skills: {catego
       side_finger_offset_m: 0.032    # both side fingers on the can's surface: first supportive holds by all three fingers
                                      # in 4 of 4 light_green demos (0 of 4 without), turning under 6 deg in 2 of them
                                      # (none without: 25-134 deg)
+    register:
+      functional_weight: 20.0        # fit the handle region first: on the 8 training cans x 3 yaws (the views with a sane
+                                     # fit, 15 of 24) the functional point 4.1 mm off median against 7.0 unweighted; the
+                                     # can's calibration (zeros) was fitted unweighted

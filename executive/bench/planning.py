@@ -66,8 +66,9 @@ def _timed(fn: Any) -> tuple[Any, float]:
     return out, time.thread_time() - c0
 
 
-def prepare_scene(sim: Any, category: Any, folder: str, yaw_deg: float, seed: int) -> dict[str, Any] | None:
-    """Render the scene and run perception + registration; None when either fails."""
+def prepare_scene(sim: Any, category: Any, folder: str, yaw_deg: float, seed: int, tree: Any) -> dict[str, Any] | None:
+    """Render the scene and run perception + registration (the tree config's register settings); None when either
+    fails."""
     from skills.perceive.geometric import perceive_geometric
     from skills.perceive.params import params_for_category
     from skills.register.calibration import load_calibration, register_category
@@ -81,8 +82,8 @@ def prepare_scene(sim: Any, category: Any, folder: str, yaw_deg: float, seed: in
     obs = perceive_geometric(frame.depth, frame.K, frame.T_world_camera, mesh, params)
     if not obs.found:
         return None
-    reg = register_category(obs, category, mesh, canonical.functional_point, ScaledRigidParams(seed=seed),
-                            load_calibration(category.folder))
+    fit = tree.skill_params("register", ScaledRigidParams, seed=seed)
+    reg = register_category(obs, category, mesh, canonical.functional_point, fit, load_calibration(category.folder))
     return {"observation": obs, "registration": reg} if reg.found else None
 
 
@@ -232,7 +233,7 @@ def run_category(name: str, yaws: tuple[float, ...], seed: int, repeat: int, kin
             for yaw in yaws or YAWS_DEG[name]:
                 scene_seed = seed + int(yaw) % 997  # bench paper's first trial
                 t0 = time.perf_counter()
-                prepared = prepare_scene(sim, category, str(folder), float(yaw), scene_seed)
+                prepared = prepare_scene(sim, category, str(folder), float(yaw), scene_seed, tree)
                 scenes.append({"instance": folder.name, "yaw_deg": yaw, "seed": scene_seed, "prepared": prepared,
                                "prepare_s": round(time.perf_counter() - t0, 3)})
     for s in scenes:

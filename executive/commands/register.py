@@ -46,6 +46,7 @@ def _write(path: str | None, result: dict[str, Any]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from executive.config import load_tree_config
     from sim.backend import SimBackend
     from sim.scene import resolve_instance
     from skills.objects.category import load_category
@@ -81,8 +82,9 @@ def run(args: argparse.Namespace) -> int:
             _write(args.json, result)
             sys.stderr.write(f"regrasp register: {obs.cause}: {obs.reason}\n")
             return 1
+        fit = load_tree_config().for_category(args.category).skill_params("register", ScaledRigidParams, seed=args.seed)
         reg = register_category(obs, category, canonical_mesh, canonical.functional_point,  # as the leaf does
-                                ScaledRigidParams(seed=args.seed), load_calibration(category.folder))
+                                fit, load_calibration(category.folder))
         components.update(reg.seconds)
         result["seconds"] = sum(components.values())
         result["components"] = components

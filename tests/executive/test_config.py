@@ -14,7 +14,7 @@ from skills.sample.params import SampleParams
 
 def test_the_shipped_config_loads() -> None:
     cfg = load_tree_config()
-    assert cfg.attempts == Attempts(replan=2, perceive=3, planning=3, view=3)
+    assert cfg.attempts == Attempts(replan=2, perceive=3, planning=5, view=3)
     assert cfg.tick_hz > 0 and cfg.n_cameras >= 1
 
 
