@@ -128,4 +128,44 @@ def load_tree_config(path: str | Path | None = None, tree: str = "regrasp") -> T
         raise ConfigError(f"cannot read tree config {path}: {e.strerror}") from e
     except yaml.YAMLError as e:
         raise ConfigError(f"malformed YAML in {path}: {str(e).splitlines()[0]}") from e
-    return build_dataclass(TreeConfig, data, str(path))
+    cfg = build_dataclass(TreeConfig, data, str(path))
+    check_skill_keys(cfg, str(path))
+    return cfg
+
+
+def skill_param_types() -> dict[str, type]:
+    """The parameter dataclass that each ``skills`` section overrides (imported on demand: leaves import the
+    executive)."""
+    from skills.grasp.behaviour import SupportiveGraspParams
+    from skills.handover.behaviour import HandoverLeafParams
+    from skills.motion.planner import PlannerParams
+    from skills.observe.view_pose import ViewPoseParams
+    from skills.perceive.params import PerceiveParams
+    from skills.plan_handover.params import HandoverParams
+    from skills.refine.params import InHandParams
+    from skills.register.params import ScaledRigidParams
+    from skills.sample.params import SampleParams
+
+    return {"perceive": PerceiveParams, "register": ScaledRigidParams, "sample": SampleParams,
+            "plan_handover": HandoverParams, "grasp": SupportiveGraspParams, "observe": ViewPoseParams,
+            "refine": InHandParams, "handover": HandoverLeafParams, "motion": PlannerParams}
+
+
+def check_skill_keys(cfg: TreeConfig, where: str) -> None:
+    """Every skill override names a known skill and fields of its parameter dataclass (checked at load, so a
+    typo is bad input before the run starts rather than a failure when the skill first runs).
+
+    Raises:
+        ConfigError: an unknown skill or parameter, with the valid ones.
+    """
+    types = skill_param_types()
+    sections = [("skills", cfg.skills), *((f"categories.{c}", o) for c, o in cfg.categories.items())]
+    for section, overrides in sections:
+        for skill, values in overrides.items():
+            params_type = types.get(skill)
+            if params_type is None:
+                raise ConfigError(f"{where}: {section}: unknown skill {skill!r}; valid skills: {', '.join(types)}")
+            valid = sorted(f.name for f in dataclasses.fields(params_type))
+            unknown = sorted(set(values) - set(valid))
+            if unknown:
+                raise ConfigError(f"{where}: {section}.{skill}: unknown key(s) {unknown}; valid keys: {valid}")

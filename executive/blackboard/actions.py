@@ -8,6 +8,8 @@ Every function runs in a leaf's worker thread and returns ``None`` on success or
 from __future__ import annotations
 
 import threading
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,6 +37,7 @@ SELF_FILTER_PAD_M = 0.0  # and points inside a hand's collision sphere (they ove
 LIMIT_SLACK_RAD = 1e-4  # measured or solved positions this close outside a limit are projected onto it
 CARRY_STEP_M = 0.02  # the straight carry's IK steps: at most this far [m]
 CARRY_STEP_DEG = 5.0  # and this much turn [deg] apart
+WRAP_CONFIRM_S = 1.5  # robot time before a second look at an object held only by fingers that closed fully [s]
 CARRY_LIFTS_M = (0.0, 0.1, 0.2, 0.3)  # the straight carry's line, then bulging up this much at its middle [m]
 
 
@@ -456,6 +459,14 @@ def command_hand(ctx: SkillContext, side: str, positions: dict[str, float], effo
     return ctx.client.hand(side, positions, efforts)
 
 
+def wait_robot_time(ctx: SkillContext, seconds: float, wall_timeout_s: float = 10.0) -> None:
+    """Return once ``seconds`` of robot time have passed (joint-state stamps), or after ``wall_timeout_s``."""
+    t_end = ctx.client.joint_state().stamp_s + seconds
+    wall_end = time.monotonic() + wall_timeout_s
+    while ctx.client.joint_state().stamp_s < t_end and time.monotonic() < wall_end:
+        time.sleep(0.02)
+
+
 def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.ndarray, tol_m: float,
                       image: str = "handover_done") -> tuple[Failed | None, str]:
     """Is the object in the right hand (the other hand is away)? ``object_dropped`` unless it is.
@@ -482,8 +493,25 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
         ctx.recorder.save_image(image, frame.rgb, frame.depth)
     seen = object_evidence(ctx, q, "right", frame, registration, T_world_palm @ T_palm_object, tol_m,
                            robot.table.top_z + 0.01)
+
+    def look_again() -> ObjectEvidence:
+        wait_robot_time(ctx, WRAP_CONFIRM_S)
+        again = ctx.client.capture(robot.camera.name)
+        if ctx.recorder is not None:
+            ctx.recorder.save_image(f"{image}_again", again.rgb, again.depth)
+        return object_evidence(ctx, measured_q(ctx), "right", again, registration, T_world_palm @ T_palm_object,
+                               tol_m, robot.table.top_z + 0.01)
+
+    return right_hold_verdict(after, grasp.hold_joints, seen, look_again)
+
+
+def right_hold_verdict(after: Any, hold_joints: tuple[str, ...], seen: ObjectEvidence,
+                       look_again: Callable[[], ObjectEvidence]) -> tuple[Failed | None, str]:
+    """The decision of :func:`verify_right_hold` from the re-squeezed fingers (a ``HoldCheck``), the grasp's
+    hold joints and the camera's evidence; ``look_again`` (called only where the fingers closed fully but the
+    camera saw the object) waits ``WRAP_CONFIRM_S`` of robot time and looks once more."""
     view = f"{seen.seen} points seen" if seen.present else "not seen where expected"
-    loose = after.loose(grasp.hold_joints)
+    loose = after.loose(hold_joints)
     if loose:  # the thumb closed fully: nothing is between it and the fingers, whatever the camera sees there (a
         # bottle fallen upright right below the hand, the right wrist: two false successes in traced runs)
         return Failed("object_dropped", f"the right hand lost the object: {', '.join(loose)} closed on nothing "
@@ -491,8 +519,16 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
                                                               "seen_through": seen.seen_through}), ""
     if after.held and not seen.gone:
         return None, f"functional grasp held ({after.reason}; {view})"
-    if seen.present:  # fingers that closed fully may wrap a thin handle (a category without hold joints)
-        return None, f"functional grasp held (the fingers wrap it fully; {view})"
+    if seen.present:  # fingers that closed fully may wrap a thin handle (a category without hold joints): the weaker
+        # evidence, so look again a moment later (a can seen in the hand at the first look, resting on the open left
+        # fingers or sliding out, lay on the floor when the stand-in judged it: a false success in a traced run)
+        again = look_again()
+        if again.present:
+            return None, (f"functional grasp held (the fingers wrap it fully; {view}, {again.seen} "
+                          f"{WRAP_CONFIRM_S:g} s later)")
+        return Failed("object_dropped", f"the right hand lost the object: {after.reason}; the camera saw it in the "
+                      f"hand ({seen.seen} points), {WRAP_CONFIRM_S:g} s later no longer ({again.describe()})",
+                      {"closure": after.closure, "points": again.seen, "seen_through": again.seen_through}), ""
     return Failed("object_dropped", f"the right hand lost the object: {after.reason}, and the camera does "
                   f"not see it in the hand ({seen.describe()})",
                   {"closure": after.closure, "points": seen.seen, "seen_through": seen.seen_through}), ""

@@ -31,8 +31,12 @@ RIDGE = (0.01, 0.1)
 MIN_INSTANCES = {"offset": 3, "linear": 8}  # the linear model has 4 coefficients per axis: 2 instances each
 
 
-def residuals(category: str, seed: int) -> list[dict[str, Any]]:
-    """One row per training view: instance name, yaw, registered scale and residual [m] (or None)."""
+def residuals(category: str, seed: int, functional_weight: float = 0.0) -> list[dict[str, Any]]:
+    """One row per training view: instance name, yaw, registered scale and residual [m] (or None).
+
+    ``functional_weight``: the registration's weight of the model points near the functional point
+    (``ScaledRigidParams.functional_weight``; the run's value is the tree config's ``register`` setting).
+    """
     from sim.backend import SimBackend
     from skills.objects.category import load_category
     from skills.objects.instance import load_instance
@@ -56,7 +60,8 @@ def residuals(category: str, seed: int) -> list[dict[str, Any]]:
                 obs = perceive_geometric(frame.depth, frame.K, frame.T_world_camera, mesh, params)
                 row: dict[str, Any] = {"instance": inst.name, "yaw_deg": yaw, "scale": None, "residual": None}
                 if obs.found:
-                    reg = register_observation(obs, mesh, cat.T_object_palm(), f0, ScaledRigidParams(seed=seed))
+                    reg = register_observation(obs, mesh, cat.T_object_palm(), f0,
+                                               ScaledRigidParams(seed=seed, functional_weight=functional_weight))
                     if reg.found:
                         f_true = np.asarray(sim.evaluate(hold_s=0.0)["functional_point_world"], dtype=float)
                         R, t = reg.T_world_object[:3, :3], reg.T_world_object[:3, 3]
@@ -98,8 +103,13 @@ def main(argv: list[str] | None = None) -> int:
                                      description="fit the functional point calibration on the training instances")
     parser.add_argument("--category", required=True, choices=tuple(YAWS_DEG))
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--functional-weight", type=float, default=0.0,
+                        help="the registration's functional_weight, as the tree config sets it for the category "
+                             "(default 0: unweighted)")
     args = parser.parse_args(argv)
-    rows = residuals(args.category, args.seed)
+    if not (np.isfinite(args.functional_weight) and args.functional_weight >= 0.0):
+        parser.error(f"--functional-weight must be a finite number >= 0, got {args.functional_weight}")
+    rows = residuals(args.category, args.seed, args.functional_weight)
     good = [r for r in rows if r["residual"] is not None and np.linalg.norm(r["residual"]) < OUTLIER_M]
     n_instances = len({r["instance"] for r in good})
     candidates = [("none", 0.0), ("offset", 0.0)] + [("linear", lam) for lam in RIDGE]
@@ -112,7 +122,8 @@ def main(argv: list[str] | None = None) -> int:
         for (m, lam), e in scores.items()}
     out = Path("config/categories") / args.category / FILE_NAME
     doc = {
-        "made_by": f"python -m sim.objects.functional_calibration --category {args.category} --seed {args.seed}",
+        "made_by": f"python -m sim.objects.functional_calibration --category {args.category} --seed {args.seed}"
+                   + (f" --functional-weight {args.functional_weight:g}" if args.functional_weight else ""),
         "model": model if model != "linear" else f"linear, ridge {ridge}",
         "views": {"train_views": len(rows), "used": len(good), "instances": n_instances,
                   "left_out": [f"{r['instance']} yaw {r['yaw_deg']:g}" for r in rows if all(r is not g for g in good)]},

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -90,3 +93,42 @@ def test_the_straight_carry_turns_the_gripper_no_more_than_it_must() -> None:
     mid = 0.5 * (poses[0][:3, 3] + poses[-1][:3, 3])
     cm.set_static_points(mid + np.random.default_rng(0).normal(0.0, 0.01, (200, 3)))
     assert not straight_carry(kin, start, "left", b.q).found
+
+
+def _hand(category: str, closure: float) -> Any:
+    """The re-squeezed right hand of ``category``'s functional grasp with every finger ``closure`` of its travel."""
+    from skills.grasp.inhand import fingers_hold
+    from skills.objects.category import load_category
+
+    grasp = load_category(category).grasp
+    open_q, closed_q = grasp.open_map(), grasp.closed_map()
+    at = {j: open_q[j] + closure * (closed_q[j] - open_q[j]) for j in closed_q}
+    return fingers_hold(at, open_q, closed_q, tuple(closed_q) if closure < 0.9 else ())
+
+
+def test_a_hand_closed_fully_around_what_the_camera_sees_is_looked_at_again() -> None:
+    from executive.blackboard.actions import ObjectEvidence, right_hold_verdict
+
+    wrapped = _hand("watering_can", 1.0)  # every finger at its closed target: a thin handle, or nothing
+    seen, gone = ObjectEvidence(seen=140, seen_through=5), ObjectEvidence(seen=2, seen_through=380)
+    looks: list[int] = []
+
+    def again(evidence: ObjectEvidence) -> Callable[[], ObjectEvidence]:
+        def look() -> ObjectEvidence:
+            looks.append(1)
+            return evidence
+        return look
+
+    failure, feedback = right_hold_verdict(wrapped, (), seen, again(seen))
+    assert failure is None and "wrap it fully" in feedback and len(looks) == 1
+    failure, _ = right_hold_verdict(wrapped, (), seen, again(gone))
+    assert failure is not None and failure.cause == "object_dropped" and "no longer" in failure.message
+    assert failure.evidence["points"] == 2 and len(looks) == 2
+    # fingers that stopped short hold it: no second look; nothing seen and fingers closed fully: dropped at once
+    failure, feedback = right_hold_verdict(_hand("watering_can", 0.6), (), seen, again(gone))
+    assert failure is None and len(looks) == 2
+    failure, _ = right_hold_verdict(wrapped, (), gone, again(seen))
+    assert failure is not None and failure.cause == "object_dropped" and len(looks) == 2
+    # the spray bottle's thumb closed fully: dropped, whatever the camera sees
+    failure, _ = right_hold_verdict(_hand("spray_bottle", 1.0), ("right_thumb_joint0",), seen, again(seen))
+    assert failure is not None and "right_thumb_joint0 closed on nothing" in failure.message and len(looks) == 2

@@ -14,7 +14,7 @@ from skills.sample.params import SampleParams
 
 def test_the_shipped_config_loads() -> None:
     cfg = load_tree_config()
-    assert cfg.attempts == Attempts(replan=2, perceive=3, planning=5, view=3)
+    assert cfg.attempts == Attempts(replan=3, perceive=3, planning=5, view=3)
     assert cfg.tick_hz > 0 and cfg.n_cameras >= 1
 
 
@@ -66,6 +66,19 @@ def test_the_shipped_category_overrides_build_their_params() -> None:
     ("skills: {sample: [1, 2]}\n", r"skills.sample: expected a mapping, got list"),
 ])
 def test_malformed_overrides_are_config_errors(tmp_path: Path, yaml_text: str, message: str) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text(yaml_text)
+    with pytest.raises(ConfigError, match=message):
+        load_tree_config(path)
+
+
+@pytest.mark.parametrize(("yaml_text", "message"), [
+    ("skills: {sampel: {mu: 0.5}}\n", r"skills: unknown skill 'sampel'; valid skills: perceive, register"),
+    ("skills: {sample: {muu: 0.5}}\n", r"skills.sample: unknown key\(s\) \['muu'\]; valid keys: .*'mu'"),
+    ("categories: {watering_can: {register: {functional_wieght: 2}}}\n",
+     r"categories.watering_can.register: unknown key\(s\) \['functional_wieght'\]"),
+])
+def test_skill_overrides_are_checked_at_load(tmp_path: Path, yaml_text: str, message: str) -> None:
     path = tmp_path / "t.yaml"
     path.write_text(yaml_text)
     with pytest.raises(ConfigError, match=message):
