@@ -130,7 +130,24 @@ def load_tree_config(path: str | Path | None = None, tree: str = "regrasp") -> T
         raise ConfigError(f"malformed YAML in {path}: {str(e).splitlines()[0]}") from e
     cfg = build_dataclass(TreeConfig, data, str(path))
     check_skill_keys(cfg, str(path))
+    check_calibrations(cfg, str(path))
     return cfg
+
+
+def check_calibrations(cfg: TreeConfig, where: str) -> None:
+    """Each category's functional point calibration was fitted for the registration settings this config gives
+    that category (:func:`skills.register.calibration.check_fitted_for`).
+
+    Raises:
+        ConfigError: a calibration fitted for other settings.
+    """
+    from skills.objects.category import load_category
+    from skills.register.calibration import check_fitted_for, load_calibration
+    from skills.register.params import ScaledRigidParams
+
+    for name in CATEGORIES:
+        params = cfg.for_category(name).skill_params("register", ScaledRigidParams)
+        check_fitted_for(load_calibration(load_category(name).folder), params, f"{where}: {name}")
 
 
 def skill_param_types() -> dict[str, type]:

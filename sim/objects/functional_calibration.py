@@ -128,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
         "views": {"train_views": len(rows), "used": len(good), "instances": n_instances,
                   "left_out": [f"{r['instance']} yaw {r['yaw_deg']:g}" for r in rows if all(r is not g for g in good)]},
         "leave_one_instance_out": figures,
+        "functional_weight": float(args.functional_weight),
         "offset_m": [round(float(v), 6) for v in offset],
         "gain_m": [[round(float(v), 6) for v in row] for row in gain],
     }

@@ -31,10 +31,15 @@ FILE_NAME = "functional_calibration.yaml"
 
 @dataclass(frozen=True)
 class FunctionalCalibration:
-    """``f = s * f0 + offset_m + gain_m @ (s - 1)`` in the registered object frame [m]."""
+    """``f = s * f0 + offset_m + gain_m @ (s - 1)`` in the registered object frame [m].
+
+    ``functional_weight`` is the registration's ``ScaledRigidParams.functional_weight`` it was fitted for (the
+    residuals depend on it); files without the field were fitted unweighted (0).
+    """
 
     offset_m: np.ndarray  # (3,)
     gain_m: np.ndarray  # (3, 3)
+    functional_weight: float = 0.0
 
     @property
     def is_identity(self) -> bool:
@@ -81,7 +86,25 @@ def load_calibration(category_folder: str | Path) -> FunctionalCalibration | Non
         raise ConfigError(f"{path}: non-finite coefficients")
     if np.max(np.abs(offset)) > 0.05 or np.max(np.abs(gain)) > 0.5:
         raise ConfigError(f"{path}: coefficients implausibly large (|offset| <= 0.05 m, |gain| <= 0.5 m)")
-    return FunctionalCalibration(offset, gain)
+    weight = data.get("functional_weight", 0.0)
+    if isinstance(weight, bool) or not isinstance(weight, int | float) or not (np.isfinite(weight) and weight >= 0):
+        raise ConfigError(f"{path}: functional_weight must be a number >= 0, got {weight!r}")
+    return FunctionalCalibration(offset, gain, float(weight))
+
+
+def check_fitted_for(calibration: FunctionalCalibration | None, params: ScaledRigidParams, where: str) -> None:
+    """A calibration applies only to the registration it was fitted on: same ``functional_weight``.
+
+    Raises:
+        ConfigError: a non-zero calibration fitted for another weight (refit it with that weight).
+    """
+    if calibration is None or calibration.is_identity:
+        return
+    if abs(calibration.functional_weight - params.functional_weight) > 1e-9:
+        raise ConfigError(f"{where}: the functional point calibration was fitted for the registration's "
+                          f"functional_weight {calibration.functional_weight:g}, the register settings use "
+                          f"{params.functional_weight:g}; refit it with `python -m sim.objects.functional_calibration "
+                          f"--functional-weight {params.functional_weight:g}`")
 
 
 def register_category(observation: Any, category: Any, canonical_mesh: Any, functional_point_object: np.ndarray,

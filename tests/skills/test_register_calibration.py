@@ -80,3 +80,29 @@ def test_committed_spray_calibration_brings_the_trigger_point_closer(tmp_path: P
     result = json.loads(out.read_text())
     assert result["functional_point_error_m"] < 0.009, result["registration"]["reason"]
     assert "functional point calibrated" in result["registration"]["reason"]
+
+
+def test_a_calibration_applies_only_to_the_registration_weight_it_was_fitted_for(tmp_path: Path) -> None:
+    from executive.config import load_tree_config
+    from skills.register.calibration import check_fitted_for
+    from skills.register.params import ScaledRigidParams
+
+    zeros = "gain_m: [[0, 0, 0], [0, 0, 0], [0, 0, 0]]\n"
+    (tmp_path / FILE_NAME).write_text("offset_m: [0.001, 0, 0]\n" + zeros + "functional_weight: 20\n")
+    cal = load_calibration(tmp_path)
+    assert cal is not None and cal.functional_weight == 20.0
+    check_fitted_for(cal, ScaledRigidParams(functional_weight=20.0), "here")
+    with pytest.raises(ConfigError, match=r"here: .*fitted for the registration's functional_weight 20, the register "
+                                          r"settings use 0; refit it"):
+        check_fitted_for(cal, ScaledRigidParams(), "here")
+    check_fitted_for(FunctionalCalibration(np.zeros(3), np.zeros((3, 3))), ScaledRigidParams(functional_weight=5.0),
+                     "a zero calibration fits any registration")
+    (tmp_path / FILE_NAME).write_text("offset_m: [0.001, 0, 0]\n" + zeros + "functional_weight: -1\n")
+    with pytest.raises(ConfigError, match="functional_weight must be a number >= 0"):
+        load_calibration(tmp_path)
+    # the shipped calibrations were fitted for the shipped tree config; another weight is refused at load
+    load_tree_config()
+    tree = tmp_path / "t.yaml"
+    tree.write_text("skills: {register: {functional_weight: 3.0}}\n")
+    with pytest.raises(ConfigError, match="spray_bottle: the functional point calibration was fitted"):
+        load_tree_config(tree)

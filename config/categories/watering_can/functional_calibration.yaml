@@ -1,7 +1,7 @@
 # functional point calibration of the scaled rigid registration (skills/register/calibration.py)
 made_by: python -m sim.objects.functional_calibration --category watering_can --seed
-  0
-model: none
+  0 --functional-weight 20
+model: offset
 views:
   train_views: 24
   used: 15
@@ -18,21 +18,22 @@ views:
   - train_05 yaw 30
 leave_one_instance_out:
   none:
-    loo_median_mm: 6.9
-    loo_mean_mm: 10.2
+    loo_median_mm: 4.0
+    loo_mean_mm: 6.2
   offset:
-    loo_median_mm: 7.4
-    loo_mean_mm: 10.9
+    loo_median_mm: 3.9
+    loo_mean_mm: 6.5
   linear ridge 0.01:
-    loo_median_mm: 10.4
-    loo_mean_mm: 14.3
+    loo_median_mm: 4.0
+    loo_mean_mm: 9.8
   linear ridge 0.1:
-    loo_median_mm: 7.5
-    loo_mean_mm: 12.7
+    loo_median_mm: 4.4
+    loo_mean_mm: 7.6
+functional_weight: 20.0
 offset_m:
-- 0.0
-- 0.0
-- 0.0
+- -0.000825
+- -0.000838
+- -4.2e-05
 gain_m:
 - - 0.0
   - 0.0
