@@ -44,13 +44,6 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     moved_m: 0.05                    # its translation there reads 8-16 mm more than the truth (ten traced runs)
     remeasure_min_fitness: 0.5       # fits there reach ~0.6 (the model fits that side less well), even from the truth
     remeasure_max_deg: 45.0          # and turns of 24-110 deg happened on the way (traced runs)
-  register:
-    functional_weight: 20.0          # fit the trigger / handle region first (model points within ~4 cm weigh up to 21x):
-                                     # leave-one-instance-out functional point error on the training views with each
-                                     # category's calibration refitted for it (python -m sim.objects.functional_calibration
-                                     # --category C --seed 0 --functional-weight 20): spray 4.7 mm median against 5.8
-                                     # unweighted, can 3.9 against 6.9 (its offset: 1.2 mm); a calibration fitted for
-                                     # another weight is refused at load
   refine:
     min_correction_deg: 7.0          # a smaller in-hand correction (and under 6 mm) is within the measurement's own
     min_correction_m: 0.006          # error: the grasp's estimate stays (it moved 1-6 mm estimates to 7-9 mm)
@@ -61,3 +54,11 @@ categories:                   # per-category overrides on top of skills: {catego
                                      # hold began with two fingers in 2 of 15 runs (5 of 8 without), kept all three
                                      # throughout in 4 of 15 (1 of 8), turned under 12 deg in 6 of 15 (1 of 8); a grasp
                                      # missed the can on the table in 6 of 15 runs (4 of 8)
+    register:
+      functional_weight: 20.0        # fit the handle region first (model points within ~4 cm weigh up to 21x): on the
+                                     # training views the functional point 3.9 mm off median (leave-one-instance-out,
+                                     # its calibration refitted for it: python -m sim.objects.functional_calibration
+                                     # --category watering_can --seed 0 --functional-weight 20) against 6.9 unweighted.
+                                     # Not for the spray bottle: 4.7 against 5.8 mm there, but its pose turned 3.3 deg
+                                     # off median (max 11.3) against 2.8 (6.7). A calibration fitted for another
+                                     # weight is refused at load

@@ -1,37 +1,37 @@
 # functional point calibration of the scaled rigid registration (skills/register/calibration.py)
 made_by: python -m sim.objects.functional_calibration --category spray_bottle --seed
-  0 --functional-weight 20
+  0
 model: linear, ridge 0.01
 views:
   train_views: 48
-  used: 48
+  used: 47
   instances: 16
-  left_out: []
+  left_out:
+  - train_10 yaw -45
 leave_one_instance_out:
   none:
-    loo_median_mm: 6.7
-    loo_mean_mm: 9.7
+    loo_median_mm: 6.9
+    loo_mean_mm: 8.7
   offset:
-    loo_median_mm: 7.6
-    loo_mean_mm: 9.1
+    loo_median_mm: 7.1
+    loo_mean_mm: 7.9
   linear ridge 0.01:
-    loo_median_mm: 4.7
-    loo_mean_mm: 5.5
+    loo_median_mm: 5.8
+    loo_mean_mm: 6.4
   linear ridge 0.1:
-    loo_median_mm: 5.2
-    loo_mean_mm: 5.5
-functional_weight: 20.0
+    loo_median_mm: 6.4
+    loo_mean_mm: 6.5
 offset_m:
-- -0.003099
-- -0.002324
-- -0.001965
+- -0.003121
+- -0.001226
+- -0.003351
 gain_m:
-- - -0.044574
-  - 0.001048
-  - 0.01025
-- - 0.004787
-  - 0.007427
-  - 0.002958
-- - -0.000139
-  - 0.003942
-  - 0.019013
+- - -0.042429
+  - -0.001623
+  - 0.007807
+- - 0.001778
+  - 0.008866
+  - 0.002483
+- - -0.020795
+  - 0.017152
+  - 0.009569
