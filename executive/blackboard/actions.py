@@ -443,12 +443,20 @@ def move_linear(ctx: SkillContext, arm: str, T_world_goal: np.ndarray, cancel: t
         allowed: contact regions (used when ``check_collisions``).
         check_collisions: check every edge at 1 cm against the collision model.
     """
-    from skills.motion.cartesian import linear_approach
+    from skills.motion.cartesian import linear_approach, swivel_line
 
     kin = kinematics(ctx)
     start = start_state(ctx)
-    result = linear_approach(kin.model, arm, start, T_world_goal, steps=steps, frame=frame,
-                             collision=kin.collision if check_collisions else None, allowed=allowed)
+    collision = kin.collision if check_collisions else None
+    result = linear_approach(kin.model, arm, start, T_world_goal, steps=steps, frame=frame, collision=collision,
+                             allowed=allowed)
+    if not result.found and frame in (None, kin.model.default_frame(arm)):
+        # numeric IK that tracks the line from the last solution can stall near a joint limit (a lift's last
+        # step at 0.0 mm / 0.13 deg ended three runs): the closed-form line, its elbow free, before giving up
+        line = swivel_line(kin.model, arm, start, T_world_goal, steps=steps, collision=collision, allowed=allowed)
+        if not line.found:
+            return Failed("ik_failed", f"{what}: {result.reason}; with the elbow free: {line.reason}")
+        result = line
     if not result.found:
         return Failed("ik_failed", f"{what}: {result.reason}")
     return _time_and_execute(ctx, result.path, result.joint_names, cancel, what)

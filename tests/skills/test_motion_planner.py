@@ -151,3 +151,35 @@ def test_the_swivel_line_moves_the_elbow_out_of_the_way_where_tracking_ik_cannot
     idx = MODEL.group_indices("left")
     bad, _ = _dense_check(cm, q0, idx, res.path, joint_resolution(cm, ["left"], 0.01))
     assert bad == 0
+
+
+def test_a_lift_where_tracking_ik_stalls_near_a_joint_limit_is_found_with_the_elbow_free() -> None:
+    """move_linear's fallback: the numeric line stops short of its pose a few steps in (a lift's last step at
+    0.0 mm / 0.13 deg ended three demo runs); the closed-form line reaches it."""
+    from skills.motion.cartesian import swivel_line
+
+    rng = np.random.default_rng(0)
+    idx = MODEL.group_indices("left")
+    frame = MODEL.default_frame("left")
+    stalled = 0
+    for _ in range(40):  # seeded: the first such start comes within a few draws
+        q = MODEL.home.copy()
+        q[idx] = rng.uniform(MODEL.lower[idx], MODEL.upper[idx])
+        j = idx[rng.integers(7)]
+        q[j] = MODEL.upper[j] - 0.02 if rng.random() < 0.5 else MODEL.lower[j] + 0.02
+        goal = MODEL.fk(q, frame)
+        goal[2, 3] += 0.1
+        tracked = linear_approach(MODEL, "left", q, goal, steps=10)
+        if tracked.found:
+            continue
+        line = swivel_line(MODEL, "left", q, goal, steps=10)
+        if not line.found:
+            continue
+        assert "IK no convergence" in tracked.reason
+        end = MODEL.with_arm(q, "left", line.path[-1])
+        assert np.linalg.norm(MODEL.fk(end, frame)[:3, 3] - goal[:3, 3]) < 1e-3
+        assert np.max(np.abs(np.diff(line.path, axis=0))) <= 0.25 + 1e-9
+        stalled += 1
+        if stalled == 2:
+            break
+    assert stalled == 2
