@@ -52,8 +52,9 @@ categories:                   # per-category overrides on top of skills: {catego
     sample:
       side_finger_offset_m: 0.032    # both side fingers on the can's surface: in light_green demos the first supportive
                                      # hold began with two fingers in 2 of 15 runs (5 of 8 without), kept all three
-                                     # throughout in 4 of 15 (1 of 8), turned under 12 deg in 6 of 15 (1 of 8); a grasp
-                                     # missed the can on the table in 6 of 15 runs (4 of 8)
+                                     # throughout in 4 of 15 (1 of 8), turned under 12 deg in 6 of 15 (1 of 8); but
+                                     # per run as many drops from either hand and misses on the table (22 runs: 0.45,
+                                     # 0.45, 0.64; 8 without: 0.38, 0.5, 0.63), functional 1 of 22 (0 of 8)
     register:
       functional_weight: 20.0        # fit the handle region first (model points within ~4 cm weigh up to 21x): on the
                                      # training views the functional point 3.9 mm off median (leave-one-instance-out,
