@@ -467,7 +467,7 @@ def command_hand(ctx: SkillContext, side: str, positions: dict[str, float], effo
     return ctx.client.hand(side, positions, efforts)
 
 
-def wait_robot_time(ctx: SkillContext, seconds: float, wall_timeout_s: float = 10.0) -> None:
+def wait_robot_time(ctx: SkillContext, seconds: float, wall_timeout_s: float = 3.0) -> None:
     """Return once ``seconds`` of robot time have passed (joint-state stamps), or after ``wall_timeout_s``."""
     t_end = ctx.client.joint_state().stamp_s + seconds
     wall_end = time.monotonic() + wall_timeout_s
