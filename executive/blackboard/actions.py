@@ -37,7 +37,7 @@ SELF_FILTER_PAD_M = 0.0  # and points inside a hand's collision sphere (they ove
 LIMIT_SLACK_RAD = 1e-4  # measured or solved positions this close outside a limit are projected onto it
 CARRY_STEP_M = 0.02  # the straight carry's IK steps: at most this far [m]
 CARRY_STEP_DEG = 5.0  # and this much turn [deg] apart
-WRAP_CONFIRM_S = 1.5  # robot time before a second look at an object held only by fingers that closed fully [s]
+HOLD_CONFIRM_S = 1.5  # robot time before the second look that confirms the right hand's hold [s]
 CARRY_LIFTS_M = (0.0, 0.1, 0.2, 0.3)  # the straight carry's line, then bulging up this much at its middle [m]
 
 
@@ -503,7 +503,7 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
                            robot.table.top_z + 0.01)
 
     def look_again() -> ObjectEvidence:
-        wait_robot_time(ctx, WRAP_CONFIRM_S)
+        wait_robot_time(ctx, HOLD_CONFIRM_S)
         again = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
             ctx.recorder.save_image(f"{image}_again", again.rgb, again.depth)
@@ -516,8 +516,10 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
 def right_hold_verdict(after: Any, hold_joints: tuple[str, ...], seen: ObjectEvidence,
                        look_again: Callable[[], ObjectEvidence]) -> tuple[Failed | None, str]:
     """The decision of :func:`verify_right_hold` from the re-squeezed fingers (a ``HoldCheck``), the grasp's
-    hold joints and the camera's evidence; ``look_again`` (called only where the fingers closed fully but the
-    camera saw the object) waits ``WRAP_CONFIRM_S`` of robot time and looks once more."""
+    hold joints and the camera's evidence; ``look_again`` waits ``HOLD_CONFIRM_S`` of robot time and looks once
+    more. Every hold is confirmed by that second look: an object that was in the hand at the first look can be
+    sliding out of it (two false successes on record: the object seen in the hand, the fingers stopped short on
+    it or closed fully around a handle, and on the floor when the stand-in judged the run)."""
     view = f"{seen.seen} points seen" if seen.present else "not seen where expected"
     loose = after.loose(hold_joints)
     if loose:  # the thumb closed fully: nothing is between it and the fingers, whatever the camera sees there (a
@@ -526,16 +528,21 @@ def right_hold_verdict(after: Any, hold_joints: tuple[str, ...], seen: ObjectEvi
                       f"({after.reason}; {seen.describe()})", {"closure": after.closure, "points": seen.seen,
                                                               "seen_through": seen.seen_through}), ""
     if after.held and not seen.gone:
-        return None, f"functional grasp held ({after.reason}; {view})"
+        again = look_again()
+        if not again.gone:
+            return None, (f"functional grasp held ({after.reason}; {view}; "
+                          f"{again.seen} points seen {HOLD_CONFIRM_S:g} s later)")
+        return Failed("object_dropped", f"the right hand lost the object: {after.reason}, {view} at first, "
+                      f"{HOLD_CONFIRM_S:g} s later gone ({again.describe()})",
+                      {"closure": after.closure, "points": again.seen, "seen_through": again.seen_through}), ""
     if seen.present:  # fingers that closed fully may wrap a thin handle (a category without hold joints): the weaker
-        # evidence, so look again a moment later (a can seen in the hand at the first look, resting on the open left
-        # fingers or sliding out, lay on the floor when the stand-in judged it: a false success in a traced run)
+        # evidence, so it must be seen there again (not merely not gone)
         again = look_again()
         if again.present:
             return None, (f"functional grasp held (the fingers wrap it fully; {view}, {again.seen} "
-                          f"{WRAP_CONFIRM_S:g} s later)")
+                          f"{HOLD_CONFIRM_S:g} s later)")
         return Failed("object_dropped", f"the right hand lost the object: {after.reason}; the camera saw it in the "
-                      f"hand ({seen.seen} points), {WRAP_CONFIRM_S:g} s later no longer ({again.describe()})",
+                      f"hand ({seen.seen} points), {HOLD_CONFIRM_S:g} s later no longer ({again.describe()})",
                       {"closure": after.closure, "points": again.seen, "seen_through": again.seen_through}), ""
     return Failed("object_dropped", f"the right hand lost the object: {after.reason}, and the camera does "
                   f"not see it in the hand ({seen.describe()})",

@@ -106,7 +106,7 @@ def _hand(category: str, closure: float) -> Any:
     return fingers_hold(at, open_q, closed_q, tuple(closed_q) if closure < 0.9 else ())
 
 
-def test_a_hand_closed_fully_around_what_the_camera_sees_is_looked_at_again() -> None:
+def test_the_right_hand_hold_is_confirmed_by_a_second_look() -> None:
     from executive.blackboard.actions import ObjectEvidence, right_hold_verdict
 
     wrapped = _hand("watering_can", 1.0)  # every finger at its closed target: a thin handle, or nothing
@@ -124,11 +124,17 @@ def test_a_hand_closed_fully_around_what_the_camera_sees_is_looked_at_again() ->
     failure, _ = right_hold_verdict(wrapped, (), seen, again(gone))
     assert failure is not None and failure.cause == "object_dropped" and "no longer" in failure.message
     assert failure.evidence["points"] == 2 and len(looks) == 2
-    # fingers that stopped short hold it: no second look; nothing seen and fingers closed fully: dropped at once
-    failure, feedback = right_hold_verdict(_hand("watering_can", 0.6), (), seen, again(gone))
-    assert failure is None and len(looks) == 2
+    # fingers that stopped short on it: held unless it is gone at the second look (hidden there is not gone)
+    stopped = _hand("watering_can", 0.6)
+    hidden = ObjectEvidence(seen=3, seen_through=4)
+    failure, feedback = right_hold_verdict(stopped, (), seen, again(hidden))
+    assert failure is None and "1.5 s later" in feedback and len(looks) == 3
+    failure, _ = right_hold_verdict(stopped, (), seen, again(gone))
+    assert failure is not None and failure.cause == "object_dropped" and "gone" in failure.message
+    assert len(looks) == 4
+    # nothing seen and the fingers closed fully: dropped at once
     failure, _ = right_hold_verdict(wrapped, (), gone, again(seen))
-    assert failure is not None and failure.cause == "object_dropped" and len(looks) == 2
+    assert failure is not None and failure.cause == "object_dropped" and len(looks) == 4
     # the spray bottle's thumb closed fully: dropped, whatever the camera sees
     failure, _ = right_hold_verdict(_hand("spray_bottle", 1.0), ("right_thumb_joint0",), seen, again(seen))
-    assert failure is not None and "right_thumb_joint0 closed on nothing" in failure.message and len(looks) == 2
+    assert failure is not None and "right_thumb_joint0 closed on nothing" in failure.message and len(looks) == 4
