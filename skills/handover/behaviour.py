@@ -9,15 +9,12 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.grasp.inhand import fingers_hold
 
 RETREAT_M = 0.15
-LEFT_CLEAR_M = 0.02  # the open left gripper at home this close to the held object (its estimate) touches it [m]
-LEFT_AWAY_M = 0.10  # then it moves this far straight away from the object, horizontally [m]
 PREGRASP_IK_TRIES = 4  # IK attempts (different random seeds) for a collision-free right pregrasp
 HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a little slip
 TRANSIT_TOUCH_M = 0.06  # right-hand spheres this close to f* may touch the held object before the approach [m]
@@ -193,10 +190,6 @@ class Handover(SkillBehaviour):
         failure = self._left_away(cancel, kin, T_world_left, T_world_object, reg)
         if failure is not None and cancel.is_set():
             return failure
-        if failure is None:
-            failure = self._left_clear(cancel, kin, T_palm_object, reg)
-            if failure is not None and cancel.is_set():
-                return failure
         # the right hand holds the object or nothing: whatever the left arm managed, that decides
         left_note = f"; the left arm stays where it is ({failure.message})" if failure is not None else ""
         failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, self._params.seen_tol_m)
@@ -301,33 +294,6 @@ class Handover(SkillBehaviour):
                 return Failed(failure.cause, f"{retreat.message}; then {failure.message}", failure.evidence)
             return failure
         return None
-
-    def _left_clear(self, cancel: threading.Event, kin: Any, T_palm_object: np.ndarray, reg: Any) -> Failed | None:
-        """Where the handover pose lies next to the left arm's home, the open gripper at home still touches the
-        object hanging in the right hand (two white runs ended so: held by the right hand, the left finger A on
-        it). If a left-hand sphere is within ``LEFT_CLEAR_M`` of the object's registered points (where the right
-        hand holds it now), the gripper moves ``LEFT_AWAY_M`` straight away from the object's centre,
-        horizontally. Returns the failure of that move (None when it was not needed or went well)."""
-        ctx = self.context
-        assert ctx is not None
-        q = actions.measured_q(ctx)
-        T_world_object = kin.model.fk(q, ctx.robot.frames["right_palm_center"]) @ T_palm_object
-        points = actions.transform_points(T_world_object, reg.mesh_in_object_frame().vertices)
-        centres, radii = kin.collision.sphere_centers(q)
-        left = kin.collision.spheres.group == "left_hand"
-        if not left.any():
-            return None
-        gap = float(np.min(cKDTree(points).query(centres[left], k=1)[0] - radii[left]))
-        T_world_left = kin.model.fk(q, ctx.robot.frames["left_ee"])
-        away = T_world_left[:3, 3] - points.mean(axis=0)
-        away[2] = 0.0
-        if ctx.recorder is not None:
-            ctx.recorder.event("left_clear", gap_m=round(gap, 4), moved=bool(gap < LEFT_CLEAR_M))
-        if gap >= LEFT_CLEAR_M or not np.linalg.norm(away) > 1e-6:
-            return None
-        goal = T_world_left.copy()
-        goal[:3, 3] += LEFT_AWAY_M * away / np.linalg.norm(away)
-        return actions.move_linear(ctx, "left", goal, cancel, "left hand clear of the held object")
 
     def _back_off(self, cancel: threading.Event, f_star: np.ndarray, allowed: Any, transit: Any, approached: bool,
                   why: str, evidence: dict[str, Any]) -> Failed:
