@@ -67,14 +67,18 @@ class TreeConfig:
             raise ConfigError(f"timeout_s must be positive, got {self.timeout_s}")
         if self.workers < 1:
             raise ConfigError(f"workers must be >= 1, got {self.workers}")
-        for where, overrides in (("skills", self.skills),
-                                 *((f"categories.{c}", o) for c, o in _mapping(self.categories, "categories").items())):
+        _mapping(self.categories, "categories")
+        for where, overrides in self.override_sections():
             for skill, values in _mapping(overrides, where).items():
                 _mapping(values, f"{where}.{skill}")
         unknown = sorted(set(self.categories) - set(CATEGORIES))
         if unknown:
             raise ConfigError(f"categories: unknown categor{'y' if len(unknown) == 1 else 'ies'} {unknown}; "
                               f"valid: {', '.join(CATEGORIES)}")
+
+    def override_sections(self) -> list[tuple[str, Any]]:
+        """``(name, {skill: {param: value}})`` of ``skills`` and of each category's overrides."""
+        return [("skills", self.skills), *((f"categories.{c}", o) for c, o in self.categories.items())]
 
     def for_category(self, category: str) -> TreeConfig:
         """This config with ``categories[category]``'s overrides merged into ``skills`` (per parameter)."""
@@ -176,8 +180,7 @@ def check_skill_keys(cfg: TreeConfig, where: str) -> None:
         ConfigError: an unknown skill or parameter, with the valid ones.
     """
     types = skill_param_types()
-    sections = [("skills", cfg.skills), *((f"categories.{c}", o) for c, o in cfg.categories.items())]
-    for section, overrides in sections:
+    for section, overrides in cfg.override_sections():
         for skill, values in overrides.items():
             params_type = types.get(skill)
             if params_type is None:

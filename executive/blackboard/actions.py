@@ -499,16 +499,15 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
     frame = ctx.client.capture(robot.camera.name)
     if ctx.recorder is not None:
         ctx.recorder.save_image(image, frame.rgb, frame.depth)
-    seen = object_evidence(ctx, q, "right", frame, registration, T_world_palm @ T_palm_object, tol_m,
-                           robot.table.top_z + 0.01)
+    T_world_expected, above_z = T_world_palm @ T_palm_object, robot.table.top_z + 0.01
+    seen = object_evidence(ctx, q, "right", frame, registration, T_world_expected, tol_m, above_z)
 
     def look_again() -> ObjectEvidence:
         wait_robot_time(ctx, HOLD_CONFIRM_S)
         again = ctx.client.capture(robot.camera.name)
         if ctx.recorder is not None:
             ctx.recorder.save_image(f"{image}_again", again.rgb, again.depth)
-        return object_evidence(ctx, measured_q(ctx), "right", again, registration, T_world_palm @ T_palm_object,
-                               tol_m, robot.table.top_z + 0.01)
+        return object_evidence(ctx, measured_q(ctx), "right", again, registration, T_world_expected, tol_m, above_z)
 
     return right_hold_verdict(after, grasp.hold_joints, seen, look_again)
 
