@@ -21,6 +21,9 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
                                      # registered surface at 32 mm ended functional in 2 of 14 white demos against 3 of 8
                                      # without, and gave three-finger holds no more often (6 of 14 against 4 of 8)
     keep_out_radius_m: 0.0           # off with it (0.08 = plan_handover.min_functional_distance_m was tried together)
+    open_clearance_m: 0.0            # the spray bottle's gripper opens fully (the open preset) and its fingers' sweep is
+    sweep: false                     # not checked: with both (as for the can) white demos S = 0..4 ended 0 of 5, three of
+                                     # them handover_infeasible with 8-16 of 12-16 sampled grasps near the trigger
   grasp:
     side_regrasp_m: 0.015            # one side finger closed on nothing on the table: open, shift 15 mm toward the other,
     side_regrasp_tries: 2            # close again (with the gripper's release: white first holds by all three 6 of 8)
@@ -50,6 +53,12 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
 categories:                   # per-category overrides on top of skills: {category: {skill: {param: value}}}
   watering_can:
     sample:
+      open_clearance_m: 0.015        # open only 15 mm wider than the grasp on either side, and keep the grasps whose
+      sweep: true                    # fingers then close onto their contacts without meeting the handle or the spout:
+                                     # from the open preset finger A came down on the can's handle bar in all 15 first
+                                     # grasps replayed from light_green demos (7 held through the lift); with both, in
+                                     # six demos (S = 0..4, 16) all 6 first grasps and 13 of all 16 held by all three
+                                     # fingers through the lift
       side_finger_offset_m: 0.032    # both side fingers on the can's surface: in light_green demos the first supportive
                                      # hold began with two fingers in 2 of 15 runs (5 of 8 without), kept all three
                                      # throughout in 4 of 15 (1 of 8), turned under 12 deg in 6 of 15 (1 of 8); but

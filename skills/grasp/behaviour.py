@@ -19,6 +19,7 @@ from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.errors import InvalidInput
 from skills.grasp.inhand import MIN_SEEN, HoldCheck, fingers_hold, missing_side_finger, side_fingers
 from skills.handover.behaviour import HandoverLeafParams
+from skills.sample.params import SampleParams
 
 LIFT_M = 0.12
 LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
@@ -70,6 +71,60 @@ def gripper_side_fingers(model: Any, q_full: np.ndarray, hand: str = "left_hand"
     base = [j for j in joints if pin_model.names[pin_model.parents[pin_model.getJointId(j)]] not in joints]
     T_inv = np.linalg.inv(model.fk(q_full, model.cfg.frames[frame]))
     return side_fingers({j: float((T_inv @ model.fk(q_full, j))[1, 3]) for j in base})
+
+
+PRESHAPE_BISECTIONS = 20  # halvings of a finger's travel when opening it to a given width
+
+
+def gripper_preshape(model: Any, q_full: np.ndarray, open_q: dict[str, float], closed_q: dict[str, float],
+                     open_width_m: float, pad_thickness_m: float, hand: str = "left_hand",
+                     frame: str = "left_ee") -> dict[str, float]:
+    """The hand opened only so far that the pads' inner faces lie ``open_width_m / 2`` from ``frame``'s z axis
+    at its origin's depth (the grasp depth): each finger's base joint between its ``open_q`` and ``closed_q``
+    values, the other joints at ``open_q`` (forward kinematics of the pad's axis, the child link of the base
+    joint's child joint). A finger that cannot open that wide stays at ``open_q``.
+
+    Args:
+        model: the robot model. q_full: a full configuration (the arm's joints do not matter).
+        open_q, closed_q: the hand's presets [rad]. open_width_m: the inner faces' distance [m].
+        pad_thickness_m: the pads' thickness along the closing line [m].
+    """
+    pin_model = model.model
+    joints = model.cfg.groups[hand]
+    parent = {j: pin_model.names[pin_model.parents[pin_model.getJointId(j)]] for j in joints}
+    bases = [j for j in joints if parent[j] not in joints]
+    out = dict(open_q)
+    q = model.full_q(q_full)
+    for j, v in open_q.items():
+        q[model.index[j]] = v
+    T_inv = np.linalg.inv(model.fk(q, model.cfg.frames[frame]))
+
+    def inner_face(base: str, tip_joint: str, value: float) -> float:
+        q[model.index[base]] = value
+        T = T_inv @ model.fk(q, tip_joint)
+        o, d = T[:3, 3], T[:3, 2]  # the pad's axis in the tool frame
+        if abs(d[2]) < 1e-6:
+            return float("inf")
+        x = o[0] - o[2] / d[2] * d[0]  # where it crosses the tool frame's xy plane
+        return abs(x) - 0.5 * pad_thickness_m
+
+    for base in bases:
+        tips = [j for j in joints if parent[j] == base]
+        if not tips or base not in closed_q:
+            continue
+        lo, hi = open_q[base], closed_q[base]  # inner face distance shrinks from lo to hi
+        if inner_face(base, tips[0], lo) <= 0.5 * open_width_m:
+            q[model.index[base]] = lo
+            continue
+        for _ in range(PRESHAPE_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            if inner_face(base, tips[0], mid) > 0.5 * open_width_m:
+                lo = mid
+            else:
+                hi = mid
+        out[base] = lo
+        q[model.index[base]] = open_q[base]
+    return out
 
 
 def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndarray:
@@ -200,7 +255,8 @@ class SupportiveGrasp(SkillBehaviour):
         robot = ctx.robot
         open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
         efforts = robot.hand_preset("left", "max_effort_nm")
-        actions.command_hand(ctx, "left", open_q, efforts)
+        preshape = self._preshape(kin, grasp)
+        actions.command_hand(ctx, "left", preshape, efforts)
         failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", plan.q_pregrasp_left), cancel,
                                       "left arm to pregrasp")
         if failure:
@@ -216,7 +272,8 @@ class SupportiveGrasp(SkillBehaviour):
         params = ctx.tree.skill_params("grasp", SupportiveGraspParams)
         if params.side_regrasp_m > 0.0 and (not params.side_regrasp_categories
                                             or ctx.category.name in params.side_regrasp_categories):
-            shifted = self._side_regrasp(cancel, kin, params, grasp.T_world_grasp, grasp.T_world_pregrasp, hold, reg)
+            shifted = self._side_regrasp(cancel, kin, params, grasp.T_world_grasp, grasp.T_world_pregrasp, hold, reg,
+                                         preshape)
             if isinstance(shifted, Failed):
                 return shifted
             T_grasp, hold = shifted
@@ -257,8 +314,22 @@ class SupportiveGrasp(SkillBehaviour):
         return Done({keys.EXECUTED_GRASP: executed},
                     feedback=f"holding (closure {hold.closure:.2f}, {n_seen} points seen)")
 
+    def _preshape(self, kin: Any, grasp: Any) -> dict[str, float]:
+        """The finger targets to come down with: opened ``grasp.open_width_m`` wide (the sampler checked that
+        the fingers close from there onto the contacts, not onto a handle), else the open preset."""
+        ctx = self.context
+        assert ctx is not None
+        open_q = ctx.robot.hand_preset("left", "open")
+        if grasp.open_width_m is None:
+            return open_q
+        gripper = ctx.tree.skill_params("sample", SampleParams)
+        return gripper_preshape(kin.model, kin.model.full_q(actions.measured_q(ctx)), open_q,
+                                ctx.robot.hand_preset("left", "closed"), grasp.open_width_m,
+                                gripper.finger_thickness_m)
+
     def _side_regrasp(self, cancel: threading.Event, kin: Any, params: SupportiveGraspParams, T_grasp: np.ndarray,
-                      T_pre: np.ndarray, hold: HoldCheck, reg: Any) -> tuple[np.ndarray, HoldCheck] | Failed:
+                      T_pre: np.ndarray, hold: HoldCheck, reg: Any,
+                      preshape: dict[str, float]) -> tuple[np.ndarray, HoldCheck] | Failed:
         """While one side finger closed on nothing: open, shift the gripper toward the other along its y axis
         (up to the pregrasp, across, down again) and close; returns the grasp pose and the fingers' verdict
         (unchanged where the shifted grasp is unreachable or comes within ``side_regrasp_keep_off_m`` of the
@@ -286,7 +357,7 @@ class SupportiveGrasp(SkillBehaviour):
                 ctx.recorder.event("side_regrasp", stage=self.STAGE, loose_y_m=round(y, 4),
                                    shift_m=round(float(-np.sign(y) * params.side_regrasp_m), 4),
                                    stalled=list(hold.stalled))
-            actions.command_hand(ctx, "left", open_q, efforts)
+            actions.command_hand(ctx, "left", preshape, efforts)
             for T, what in ((T_pre, "left hand up (side re-grasp)"), (T_p, "left hand across (side re-grasp)"),
                             (T_g, "left hand down (side re-grasp)")):
                 failure = actions.move_linear(ctx, "left", T, cancel, what)

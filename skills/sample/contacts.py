@@ -119,3 +119,59 @@ def side_finger_contacts(caster: MeshRaycaster, pairs: ContactPairs, axes: np.nd
         points.append(np.where(hits.hit[:, None], hits.points, origins))
         normals.append(nrm)
     return SideContacts(np.stack(hit, axis=1), np.stack(points, axis=1), np.stack(normals, axis=1))
+
+
+
+SWEEP_GAP_SAMPLES = 12  # points tested for free space between a finger's first touch and its contact
+SWEEP_GAP_MARGIN_M = 0.002  # a gap's points this far from the surface at least [m]
+
+
+def sweep_clear(caster: MeshRaycaster, pairs: ContactPairs, axes: np.ndarray, approaches: np.ndarray,
+                start_m: np.ndarray | float, depths_m: tuple[float, ...], lateral_m: tuple[float, ...],
+                tolerance_m: float) -> np.ndarray:
+    """Whether the open fingers close onto the contacts without meeting another part of the object first.
+
+    A finger is a bar along the approach, not a point: it starts ``start_m`` from the grasp centre on its
+    side of the closing line (the open gripper) and sweeps in. On both sides (the grasp's finger A and its
+    turned copy's, the fingers B / C), at each depth ``depths_m`` below the contacts along the approach (from
+    above the contact down to the finger tips) and each lateral offset ``lateral_m`` along the gripper's y
+    (finger A's line and the side fingers'), a cast from the open finger toward the centre may first touch
+    the surface farther out than that side's contact (by more than ``tolerance_m``) only where the object is
+    solid from there to the contact (the same body, wider there); free space between that first touch and the
+    contact means a separate part (a handle bar, a spout) that stops the finger before the body it was to
+    close on: not clear (a lying can's finger A came down on its handle bar in every first grasp of 15 runs);
+    so is a start inside the mesh (the opened finger would come down on that part).
+
+    Args:
+        caster: the mesh. pairs: the closings (:func:`close_on_mesh`). axes: (N, 3) unit closing directions.
+        approaches: (N, 3) unit approach directions. start_m: (N,) or scalar: the open finger's (its pad's outer
+            face's) distance from the centre [m].
+        depths_m: depths below the contacts along the approach [m]. lateral_m: offsets along y [m].
+        tolerance_m: a first touch this close outside the contact needs no test [m].
+
+    Returns:
+        (N,) bool: clear on both sides at every depth and offset (False where ``pairs.ok`` is False).
+    """
+    y = np.cross(approaches, axes)
+    y /= np.maximum(np.linalg.norm(y, axis=1, keepdims=True), 1e-12)
+    s_a = np.einsum("ij,ij->i", pairs.p_a - pairs.centre, axes)  # contact positions along the axis
+    s_b = np.einsum("ij,ij->i", pairs.p_b - pairs.centre, axes)
+    start = np.broadcast_to(np.asarray(start_m, dtype=float), (len(axes),))[:, None]
+    clear = pairs.ok.copy()
+    f = (np.arange(SWEEP_GAP_SAMPLES) + 0.5) / SWEEP_GAP_SAMPLES
+    for side, s_contact in ((-1.0, s_a), (1.0, s_b)):
+        for depth in depths_m:
+            for lateral in lateral_m:
+                origins = pairs.centre + depth * approaches + lateral * y + side * start * axes
+                clear &= caster.free(origins, 0.0)  # the opened pad's outer face itself not inside a part
+                hits = caster.cast(origins, -side * axes, start[:, 0])
+                s_hit = side * (start[:, 0] - hits.t)  # where along the axis the finger first meets the surface
+                outside = np.nonzero(clear & hits.hit & (side * (s_hit - s_contact) > tolerance_m))[0]
+                if len(outside) == 0:
+                    continue
+                line = origins[outside] - (side * start[outside]) * axes[outside]  # the line's point at the centre
+                s = s_hit[outside, None] + f[None, :] * (s_contact[outside] - s_hit[outside])[:, None]  # (K, S)
+                points = line[:, None, :] + s[:, :, None] * axes[outside, None, :]
+                gap = caster.free(points.reshape(-1, 3), SWEEP_GAP_MARGIN_M).reshape(len(outside), -1).any(axis=1)
+                clear[outside[gap]] = False
+    return clear

@@ -55,6 +55,19 @@ class SampleParams:
             (held by A and one of them an object turns about the line through the two contacts); where no
             candidate leaves room for both, those of A and one side finger stay. 0: no side fingers (a
             parallel-jaw gripper) [m].
+        open_clearance_m: the gripper opens only this much wider than the grasp on either side before it
+            comes down (the pads' inner faces ``width + 2 * open_clearance_m`` apart at the grasp depth, at
+            most ``max_open_width_m``; ``SupportiveGrasp.open_width_m``): a wide-open finger comes down on a
+            can's handle. 0: the open preset (``max_open_width_m``) [m].
+        max_open_width_m: the pads' inner faces' distance at the grasp depth with the open preset [m].
+        sweep: each finger's sweep from the opened gripper (its pad's outer face) onto its contact must not
+            meet another part of the mesh first (:func:`skills.sample.contacts.sweep_clear`); where no
+            candidate is clear, the others stay.
+        sweep_tolerance_m: how far outside its contact a finger may first touch the surface without a test
+            (the same surface bulging below the contact) [m].
+        finger_thickness_m: the pads' thickness along the closing line [m].
+        finger_width_m: the pads' width along the gripper's y [m].
+        finger_spread_m: the side fingers' (B and C) offset from finger A's line along the gripper's y [m].
         keep_out_radius_m: with a keep-out point given to the sampler (the functional point), grasps whose
             centre lies closer to it are not sampled (the supportive gripper stays off the part the right
             hand takes, as the handover planner requires), so the selection spends its count elsewhere [m].
@@ -86,6 +99,13 @@ class SampleParams:
     finger_reach_m: float = 0.035
     support_clearance_m: float = 0.01
     side_finger_offset_m: float = 0.0
+    open_clearance_m: float = 0.015
+    max_open_width_m: float = 0.16
+    sweep: bool = True
+    sweep_tolerance_m: float = 0.005
+    finger_thickness_m: float = 0.018
+    finger_width_m: float = 0.026
+    finger_spread_m: float = 0.032
     keep_out_radius_m: float = 0.0
 
     def __post_init__(self) -> None:
@@ -100,7 +120,8 @@ class SampleParams:
         floats = ("mu", "width_min_m", "width_max_m", "separation_m", "camera_distance_m",
                   "pregrasp_offset_m", "max_grasp_depth_m", "perturb_pos_m", "perturb_angle_deg",
                   "torsion_radius_m", "quality_threshold", "min_grasp_depth_m", "tilt_deg", "finger_reach_m",
-                  "support_clearance_m", "side_finger_offset_m", "keep_out_radius_m")
+                  "support_clearance_m", "side_finger_offset_m", "keep_out_radius_m", "open_clearance_m",
+                  "max_open_width_m", "sweep_tolerance_m", "finger_thickness_m", "finger_width_m", "finger_spread_m")
         for name in floats:
             value = float(getattr(self, name))
             if not math.isfinite(value) or value < 0.0:
@@ -118,6 +139,26 @@ class SampleParams:
             raise InvalidInput(f"SampleParams.support_z_m must be finite or None, got {self.support_z_m}")
         if self.camera_distance_m <= 0.0:
             raise InvalidInput("SampleParams.camera_distance_m must be > 0")
+
+    def open_width(self, width_m: np.ndarray) -> np.ndarray:
+        """The pads' inner faces' distance the gripper opens to for grasps of ``width_m`` [m]."""
+        if self.open_clearance_m <= 0.0:
+            return np.full_like(np.asarray(width_m, dtype=float), self.max_open_width_m)
+        return np.minimum(np.asarray(width_m, dtype=float) + 2.0 * self.open_clearance_m, self.max_open_width_m)
+
+    @property
+    def sweep_depths_m(self) -> tuple[float, ...]:
+        """Depths below the contacts (along the approach) where the fingers' sweep is checked: from 2 cm
+        above them (the finger reaches up to its knuckle) to the finger tips [m]."""
+        return (-0.02, 0.0, 0.5 * self.finger_reach_m, self.finger_reach_m)
+
+    @property
+    def sweep_lateral_m(self) -> tuple[float, ...]:
+        """Offsets along the gripper's y where the sweep is checked: the middle and both edges of finger A's
+        pad and of the side fingers' (both sides of the closing line get all three fingers' lines: the grasp
+        and its copy turned 180 deg) [m]."""
+        h, s = 0.5 * self.finger_width_m, self.finger_spread_m
+        return (0.0, -h, h, s - h, s, s + h, -s - h, -s, -s + h)
 
     @property
     def cone_half_angle(self) -> float:
@@ -138,6 +179,8 @@ class SupportiveGrasp:
         contacts_world: (2, 3) contact of finger A, then of fingers B/C [m].
         normals_world: (2, 3) outward mesh normals at the contacts.
         flipped: True for the copy turned 180 deg about the approach axis.
+        open_width_m: the pads' inner faces' distance at the grasp depth to open to before coming down
+            (``SampleParams.open_width``); None: the open preset [m].
     """
 
     T_world_grasp: np.ndarray
@@ -147,6 +190,7 @@ class SupportiveGrasp:
     contacts_world: np.ndarray
     normals_world: np.ndarray
     flipped: bool = False
+    open_width_m: float | None = None
 
 
 @dataclass(frozen=True)

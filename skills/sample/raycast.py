@@ -82,3 +82,24 @@ class MeshRaycaster:
         face = np.where(hit, face, -1)
         points = origins + directions * np.where(hit, t, 0.0)[:, None]
         return RayHits(hit, t, face, points)
+
+    def free(self, points: np.ndarray, margin_m: float) -> np.ndarray:
+        """(P,) whether each point lies outside the mesh and at least ``margin_m`` from its surface (free
+        space). Inside is decided by the parity of three rays' crossings (a majority: parts that overlap
+        can fool one ray).
+
+        Args:
+            points: (P, 3) [m]. margin_m: distance from the surface [m].
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        if len(pts) == 0:
+            return np.zeros(0, dtype=bool)
+        local = np.ascontiguousarray(pts - self.offset, dtype=np.float32)
+        q = o3d.core.Tensor.from_numpy(local)
+        free = self._scene.compute_occupancy(q, nthreads=CAST_THREADS, nsamples=3).numpy() < 0.5
+        if margin_m > 0.0 and free.any():  # the distance only where outside (it costs most)
+            out = np.nonzero(free)[0]
+            d = self._scene.compute_distance(o3d.core.Tensor.from_numpy(np.ascontiguousarray(local[out])),
+                                             nthreads=CAST_THREADS).numpy()
+            free[out] = d >= margin_m
+        return free

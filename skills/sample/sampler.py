@@ -21,7 +21,7 @@ import numpy as np
 
 from skills.errors import InvalidInput
 from skills.sample.antipodal import sample_image_pairs
-from skills.sample.contacts import ContactPairs, close_on_mesh, in_friction_cones, side_finger_contacts
+from skills.sample.contacts import ContactPairs, close_on_mesh, in_friction_cones, side_finger_contacts, sweep_clear
 from skills.sample.params import NO_SUPPORTIVE_GRASP, SampleParams, SampleResult, SupportiveGrasp
 from skills.sample.quality import epsilon_of, wrench_generators
 from skills.sample.raycast import MeshRaycaster
@@ -251,8 +251,9 @@ def _make_grasp(T_world_grasp: np.ndarray, params: SampleParams, width: float, q
                 contacts: np.ndarray, normals: np.ndarray, flipped: bool) -> SupportiveGrasp:
     T_grasp_pregrasp = np.eye(4)
     T_grasp_pregrasp[2, 3] = -params.pregrasp_offset_m
+    open_width = float(params.open_width(np.array(width))) if params.open_clearance_m > 0.0 else None
     return SupportiveGrasp(T_world_grasp, T_world_grasp @ T_grasp_pregrasp, width, quality, contacts, normals,
-                           flipped)
+                           flipped, open_width)
 
 
 def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
@@ -300,6 +301,17 @@ def sample_supportive_grasps(mesh: Any, params: SampleParams | None = None,
         if not np.all(np.isfinite(point)):
             raise InvalidInput(f"keep_out_world must be a finite point, got {keep_out_world!r}")
         ok &= np.linalg.norm(contacts.centre - point, axis=1) >= params.keep_out_radius_m
+    if params.sweep:  # no handle or spout between an open finger and its contact
+        at = np.nonzero(ok)[0]
+        sub = _take(contacts, at)
+        start = 0.5 * params.open_width(sub.width_m) + params.finger_thickness_m
+        clear = np.zeros_like(ok)
+        clear[at] = sweep_clear(caster, sub, axes[at], approaches[at], start, params.sweep_depths_m,
+                                params.sweep_lateral_m, params.sweep_tolerance_m)
+        details["antipodal_before_sweep"] = int(ok.sum())
+        details["sweep_clear"] = int(clear.sum())
+        if clear.any():  # else every closing meets another part first: those stay (the registered model is
+            ok = clear   # not the object, and a miss is detected and retried)
     details["antipodal_before_side_fingers"] = int(ok.sum())
     if params.side_finger_offset_m > 0.0:  # fingers B and C on the surface, in the grasp and in its copy
         both = ok.copy()

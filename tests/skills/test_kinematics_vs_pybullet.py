@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pybullet as pb
+import pytest
 
 from skills.kinematics.model import RobotModel
 from skills.kinematics.robot_config import load_robot_config
@@ -81,5 +82,45 @@ def test_free_configurations_are_free_in_pybullet() -> None:
             assert not [p for p in near_table if p[8] < -1e-4]
             assert left_right_penetration(q) >= -1e-4
         assert checked >= 50
+    finally:
+        pb.disconnect(cid)
+
+
+def test_the_gripper_preshape_opens_the_pads_to_the_width_in_pybullet() -> None:
+    """``gripper_preshape`` by pinocchio's FK and the pad thickness; PyBullet's ray tests from the tool frame's
+    origin along its x axis find the pads' inner faces that far out (within the pads' tilt)."""
+    from skills.grasp.behaviour import gripper_preshape
+    from skills.sample.params import SampleParams
+
+    open_q, closed_q = CFG.hand_preset("left", "open"), CFG.hand_preset("left", "closed")
+    thickness = SampleParams().finger_thickness_m
+    cid = pb.connect(pb.DIRECT)
+    try:
+        body = pb.loadURDF(str(CFG.urdf_path), useFixedBase=True, physicsClientId=cid)
+        joints = {pb.getJointInfo(body, i, physicsClientId=cid)[1].decode(): i
+                  for i in range(pb.getNumJoints(body, physicsClientId=cid))}
+        links = {pb.getJointInfo(body, i, physicsClientId=cid)[12].decode(): i for i in joints.values()}
+        widths = (0.06, 0.09, 0.12, 0.15)
+        previous = None
+        for width in widths:
+            q = gripper_preshape(MODEL, MODEL.full_q(None), open_q, closed_q, width, thickness)
+            for name, value in zip(MODEL.joint_names, MODEL.full_q(q), strict=True):
+                pb.resetJointState(body, joints[name], float(value), physicsClientId=cid)
+            st = pb.getLinkState(body, links[CFG.frames["left_ee"]], computeForwardKinematics=True,
+                                 physicsClientId=cid)
+            o, R = np.array(st[4]), np.array(pb.getMatrixFromQuaternion(st[5])).reshape(3, 3)
+            for sign, finger in ((-1.0, "left_finger_a_distal"), (1.0, "left_finger_b_distal")):
+                y = 0.0 if finger.endswith("a_distal") else 0.032
+                start = o + R @ np.array([0.0, y, 0.0])
+                hit = pb.rayTest(start.tolist(), (start + R @ np.array([sign * 0.2, 0.0, 0.0])).tolist(),
+                                 physicsClientId=cid)[0]
+                assert hit[0] == body and hit[1] == links[finger], (width, finger)
+                assert float(np.linalg.norm(np.array(hit[3]) - start)) == pytest.approx(width / 2, abs=0.002)
+            base = q["left_finger_a_joint1"]
+            assert open_q["left_finger_a_joint1"] <= base <= closed_q["left_finger_a_joint1"]
+            assert previous is None or base < previous  # wider: more open
+            previous = base
+        # wider than the open preset: the preset
+        assert gripper_preshape(MODEL, MODEL.full_q(None), open_q, closed_q, 0.3, thickness) == open_q
     finally:
         pb.disconnect(cid)

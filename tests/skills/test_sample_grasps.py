@@ -16,7 +16,7 @@ from scipy.spatial import cKDTree
 
 from skills.errors import InvalidInput
 from skills.sample import NO_SUPPORTIVE_GRASP, SampleParams, sample_supportive_grasps
-from skills.sample.contacts import close_on_mesh, side_finger_contacts
+from skills.sample.contacts import close_on_mesh, side_finger_contacts, sweep_clear
 from skills.sample.sampler import MESH_CACHE_SIZE, _spread_order, clear_mesh_cache, mesh_data
 
 TABLE_Z = 0.75
@@ -193,8 +193,11 @@ def test_category_canonical_mesh_on_its_side_gives_grasps_on_the_surface(categor
     mesh = lying_category_mesh(category)
     params = SampleParams(seed=0, n_cameras=3, support_z_m=TABLE_Z)
     r = sample_supportive_grasps(mesh, params)
-    # fingers B and C need 64 mm of surface across the closing: the lying spray bottle leaves 8 separated grasps
-    assert r.found and len(r.grasps) >= 16
+    # fingers B and C need 64 mm of surface across the closing: the lying spray bottle leaves 8 separated grasps;
+    # the can's handle and spout lie in the way of most fingers' sweep across its body: 5 are clear
+    assert r.found and len(r.grasps) >= (16 if category == "spray_bottle" else 8)
+    if category == "watering_can":
+        assert r.details["sweep_clear"] < r.details["antipodal_before_sweep"] / 4
     surface = cKDTree(trimesh.sample.sample_surface_even(mesh, 60000, seed=0)[0])
     for g in r.grasps:
         assert params.width_min_m <= g.width_m <= params.width_max_m
@@ -287,3 +290,75 @@ def test_quality_is_scored_one_candidate_per_neighbourhood_first():
     rest = xy[order[n_first:]]
     assert np.all(np.linalg.norm(rest[:, None] - first[None], axis=2).min(axis=1) < 0.01)  # nothing else fits
     assert 3 <= n_first < 40
+
+
+def box_with_bar(gap_m: float) -> trimesh.Trimesh:
+    """The standing test box and, ``gap_m`` beyond its -x face, a separate 16 mm bar along it at the height of the
+    grasps (a handle beside a can's body)."""
+    bar = trimesh.creation.box(extents=[0.016, 0.16, 0.016])
+    bar.apply_translation([0.55 - 0.03 - gap_m - 0.008, 0.1, TABLE_Z + 0.035])
+    return trimesh.util.concatenate([box_mesh(), bar])
+
+
+def frustum_mesh() -> trimesh.Trimesh:
+    """A solid 6 cm wide at its top and 9 cm at the table (across world x), 10 cm long, 7 cm high: wider below the
+    grasps, one body."""
+    top = [(x, y, TABLE_Z + 0.07) for x in (-0.03, 0.03) for y in (-0.05, 0.05)]
+    base = [(x, y, TABLE_Z) for x in (-0.045, 0.045) for y in (-0.05, 0.05)]
+    m = trimesh.convex.convex_hull(np.array(top + base))
+    m.apply_translation([0.55, 0.1, 0.0])
+    return m
+
+
+def across_box(mesh: trimesh.Trimesh, depth_m: float = 0.02):
+    """Closings across the box's 6 cm side (world x) from above, 2 cm below its top, along its length."""
+    caster = mesh_data(mesh).caster
+    y = np.linspace(0.05, 0.15, 5)
+    centres = np.column_stack([np.full(5, 0.55), y, np.full(5, TABLE_Z + 0.07 - depth_m)])
+    axes = np.tile([1.0, 0.0, 0.0], (5, 1))
+    down = np.tile([0.0, 0.0, -1.0], (5, 1))
+    return caster, close_on_mesh(caster, centres, axes, 0.08), axes, down
+
+
+def test_a_bar_between_the_open_finger_and_the_body_blocks_the_sweep():
+    params = SampleParams()
+    for gap, start, clear in ((0.015, 0.065, False),   # the bar lies within the opened finger's reach
+                              (0.015, 0.04, True),     # opened to just 1 cm past the box: the bar stays outside
+                              (0.06, 0.065, True)):    # the bar lies beyond the open finger
+        caster, pairs, axes, down = across_box(box_with_bar(gap))
+        assert pairs.ok.all()
+        np.testing.assert_allclose(pairs.width_m, 0.06, atol=1e-9)  # the nominal closing finds the box's faces
+        got = sweep_clear(caster, pairs, axes, down, start, params.sweep_depths_m, params.sweep_lateral_m,
+                          params.sweep_tolerance_m)
+        assert got.tolist() == [clear] * 5, (gap, start)
+
+
+def test_a_body_wider_below_the_contacts_does_not_block_the_sweep():
+    params = SampleParams()
+    caster, pairs, axes, down = across_box(frustum_mesh())
+    assert pairs.ok.all()
+    # the finger tips (35 mm below) meet the slanted faces ~8 mm outside the contacts: the same solid
+    tips = close_on_mesh(caster, pairs.centre + 0.035 * down, axes, 0.08)
+    assert np.all(tips.width_m - pairs.width_m > 2 * params.sweep_tolerance_m)
+    got = sweep_clear(caster, pairs, axes, down, 0.065, params.sweep_depths_m, params.sweep_lateral_m,
+                      params.sweep_tolerance_m)
+    assert got.all()
+
+
+def test_grasps_open_only_as_wide_as_they_need_and_sweep_clear_of_the_bar():
+    mesh = box_with_bar(0.045)  # the bar's inner face 75 mm from the box's middle: inside the open preset's reach
+    params = SampleParams(seed=1, support_z_m=TABLE_Z)
+    r = sample_supportive_grasps(mesh, params)
+    unchecked = sample_supportive_grasps(mesh, dataclasses.replace(params, sweep=False, open_clearance_m=0.0))
+    assert r.found and unchecked.found
+    assert 0 < r.details["sweep_clear"] < r.details["antipodal_before_sweep"]
+    assert "sweep_clear" not in unchecked.details
+    # opened fully (the preset), finger A's pad comes down on the bar in every closing across the box: none is
+    # clear, and the sampler keeps them all rather than none
+    wide = sample_supportive_grasps(mesh, dataclasses.replace(params, open_clearance_m=0.0))
+    assert wide.details["sweep_clear"] == 0 and wide.found
+    for g in unchecked.grasps:
+        assert g.open_width_m is None
+    for g in r.grasps:
+        assert g.open_width_m == pytest.approx(min(g.width_m + 2 * params.open_clearance_m, params.max_open_width_m))
+        assert np.min(g.contacts_world[:, 0]) > 0.55 - 0.03 - 1e-6  # on the box, not on the bar
