@@ -121,7 +121,6 @@ def side_finger_contacts(caster: MeshRaycaster, pairs: ContactPairs, axes: np.nd
     return SideContacts(np.stack(hit, axis=1), np.stack(points, axis=1), np.stack(normals, axis=1))
 
 
-
 SWEEP_GAP_SAMPLES = 12  # points tested for free space between a finger's first touch and its contact
 SWEEP_GAP_MARGIN_M = 0.002  # a gap's points this far from the surface at least [m]
 
