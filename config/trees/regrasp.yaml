@@ -64,6 +64,13 @@ categories:                   # per-category overrides on top of skills: {catego
                                      # throughout in 4 of 15 (1 of 8), turned under 12 deg in 6 of 15 (1 of 8); but
                                      # per run as many drops from either hand and misses on the table (22 runs: 0.45,
                                      # 0.45, 0.64; 8 without: 0.38, 0.5, 0.63), functional 1 of 22 (0 of 8)
+    handover:
+      squeeze_to_limits: true        # the right fingers close on to their joint limits as the left hand lets go: they
+                                     # reached their targets around the can's thin handle with only their tips on it,
+                                     # and the can slid out along the handle (11 drops in 6 light_green demos); the
+                                     # committed grasp placed on the canonical and 8 training cans, released from a
+                                     # holder, is then functional on 4 of 9 against 3 (a scratch script over
+                                     # sim.objects.functional_search's Bench)
     register:
       functional_weight: 20.0        # fit the handle region first (model points within ~4 cm weigh up to 21x): on the
                                      # training views the functional point 3.9 mm off median (leave-one-instance-out,

@@ -20,6 +20,18 @@ HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a litt
 TRANSIT_TOUCH_M = 0.06  # right-hand spheres this close to f* may touch the held object before the approach [m]
 
 
+def squeeze_targets(robot: Any, grasp: Any) -> dict[str, float]:
+    """The functional grasp's finger joints at their joint limits in their closing direction (upper where the
+    closed target lies above the open one, lower where below; unchanged where the two are equal)."""
+    open_q, closed_q = grasp.open_map(), grasp.closed_map()
+    out = {}
+    for joint, target in closed_q.items():
+        limit = robot.limits[joint]
+        step = target - open_q.get(joint, target)
+        out[joint] = limit.upper if step > 0.0 else limit.lower if step < 0.0 else target
+    return out
+
+
 def right_pregrasp(kin: Any, T_pre: np.ndarray, f_star: np.ndarray, q_right_ref: np.ndarray, q_full: np.ndarray,
                    q_left: np.ndarray) -> Any | None:
     """The right arm's collision-free IK solution for the functional pregrasp ``T_pre`` of ``f_star`` with the left
@@ -60,6 +72,9 @@ class HandoverLeafParams:
         seen_tol_m: the final check looks for the object within this of where the right hand should hold it [m].
         squeeze_on_release: the right hand closes again as soon as the left hand has opened (before the left arm
             backs away), on the object that has just settled into it.
+        squeeze_to_limits: that second close drives each finger joint to its joint limit in its closing direction
+            instead of to the grasp's closed target: fingers that reached their targets around a thin handle
+            without pressing on it (the can's, once the left hand let go of it) close on until they meet it.
     """
 
     carry_speed: float = 0.5
@@ -73,6 +88,7 @@ class HandoverLeafParams:
     moved_m: float = 0.05
     seen_tol_m: float = 0.025
     squeeze_on_release: bool = False
+    squeeze_to_limits: bool = False
 
     def __post_init__(self) -> None:
         if not 0.0 < self.carry_speed <= 1.0:
@@ -185,7 +201,8 @@ class Handover(SkillBehaviour):
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         if self._params.squeeze_on_release:
             # the object settles into the right hand as the left lets go: fingers whose contact moved close on
-            actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
+            targets = squeeze_targets(robot, grasp) if self._params.squeeze_to_limits else grasp.closed_map()
+            actions.command_hand(ctx, "right", targets, grasp.effort_map())
         kin.collision.set_held_object(None)  # the right hand holds it now
         failure = self._left_away(cancel, kin, T_world_left, T_world_object, reg)
         if failure is not None and cancel.is_set():
