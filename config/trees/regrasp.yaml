@@ -65,6 +65,11 @@ categories:                   # per-category overrides on top of skills: {catego
                                      # per run as many drops from either hand and misses on the table (22 runs: 0.45,
                                      # 0.45, 0.64; 8 without: 0.38, 0.5, 0.63), functional 1 of 22 (0 of 8)
     handover:
+      remeasure: false               # the re-measurement at the handover pose: over 18 of them in light_green demos the
+                                     # can had moved 0.7 mm / 1.0 deg median in the gripper since the view pose, the
+                                     # estimate said 20.4 mm / 8.4 deg; its 5 back-offs (moved_deg) were all false, and
+                                     # the one true turn of 25 deg read 8 deg. Without it the camera check stays
+      loosen_left_rad: 0.15
       squeeze_to_limits: true        # the right fingers close on to their joint limits as the left hand lets go: they
                                      # reached their targets around the can's thin handle with only their tips on it,
                                      # and the can slid out along the handle (11 drops in 6 light_green demos); the

@@ -31,3 +31,15 @@ def test_squeeze_targets_are_the_limits_in_each_joints_closing_direction(categor
 
 def test_the_squeeze_to_limits_is_off_unless_configured():
     assert HandoverLeafParams().squeeze_to_limits is False
+
+
+def test_loosened_opens_each_finger_by_the_amount_but_not_past_open():
+    from skills.handover.behaviour import loosened
+
+    open_q = {"a1": -0.3, "a2": 0.0, "t": 0.0}
+    closed_q = {"a1": 1.0, "a2": 0.3, "t": 0.0}
+    q = {"a1": 0.4, "a2": 0.1, "t": 0.0, "arm": 1.2}
+    got = loosened(q, open_q, closed_q, 0.15)
+    assert got == pytest.approx({"a1": 0.25, "a2": 0.0, "t": 0.0})  # a2 stops at its open value; t does not move
+    # closing toward lower values: loosening goes up
+    assert loosened({"b": -0.5}, {"b": 0.0}, {"b": -1.0}, 0.2) == pytest.approx({"b": -0.3})
