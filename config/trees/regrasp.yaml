@@ -69,15 +69,6 @@ categories:                   # per-category overrides on top of skills: {catego
                                      # can had moved 0.7 mm / 1.0 deg median in the gripper since the view pose, the
                                      # estimate said 20.4 mm / 8.4 deg; its 5 back-offs (moved_deg) were all false, and
                                      # the one true turn of 25 deg read 8 deg. Without it the camera check stays
-      loosen_left_rad: 0.15          # the left fingers open 0.15 rad first (the can still caged, settling into the right
-                                     # hand), the right hand squeezes, then the left opens: of the right hand's closes
-                                     # in light_green demos 2 of 5 held with it (3 demos), 1 of 18 before (9 demos)
-      squeeze_to_limits: true        # the right fingers close on to their joint limits as the left hand lets go: they
-                                     # reached their targets around the can's thin handle with only their tips on it,
-                                     # and the can slid out along the handle (11 drops in 6 light_green demos); the
-                                     # committed grasp placed on the canonical and 8 training cans, released from a
-                                     # holder, is then functional on 4 of 9 against 3 (a scratch script over
-                                     # sim.objects.functional_search's Bench)
     register:
       functional_weight: 20.0        # fit the handle region first (model points within ~4 cm weigh up to 21x): on the
                                      # training views the functional point 3.9 mm off median (leave-one-instance-out,

@@ -20,32 +20,6 @@ HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a litt
 TRANSIT_TOUCH_M = 0.06  # right-hand spheres this close to f* may touch the held object before the approach [m]
 
 
-def squeeze_targets(robot: Any, grasp: Any) -> dict[str, float]:
-    """The functional grasp's finger joints at their joint limits in their closing direction (upper where the
-    closed target lies above the open one, lower where below; unchanged where the two are equal)."""
-    open_q, closed_q = grasp.open_map(), grasp.closed_map()
-    out = {}
-    for joint, target in closed_q.items():
-        limit = robot.limits[joint]
-        step = target - open_q.get(joint, target)
-        out[joint] = limit.upper if step > 0.0 else limit.lower if step < 0.0 else target
-    return out
-
-
-def loosened(q: dict[str, float], open_q: dict[str, float], closed_q: dict[str, float],
-             amount_rad: float) -> dict[str, float]:
-    """Finger targets ``amount_rad`` back toward ``open_q`` from the measured positions ``q`` (not past ``open_q``), for
-    the joints of ``closed_q``."""
-    out = {}
-    for joint, closed in closed_q.items():
-        lo = open_q.get(joint, closed)
-        step = np.sign(closed - lo)
-        here = q.get(joint, closed)
-        target = here - step * amount_rad
-        out[joint] = float(max(target, lo) if step > 0 else min(target, lo) if step < 0 else here)
-    return out
-
-
 def right_pregrasp(kin: Any, T_pre: np.ndarray, f_star: np.ndarray, q_right_ref: np.ndarray, q_full: np.ndarray,
                    q_left: np.ndarray) -> Any | None:
     """The right arm's collision-free IK solution for the functional pregrasp ``T_pre`` of ``f_star`` with the left
@@ -86,12 +60,6 @@ class HandoverLeafParams:
         seen_tol_m: the final check looks for the object within this of where the right hand should hold it [m].
         squeeze_on_release: the right hand closes again as soon as the left hand has opened (before the left arm
             backs away), on the object that has just settled into it.
-        loosen_left_rad: before the left hand opens, its fingers open this far from where they hold the object
-            (it stays caged between them and settles into the right hand), and with ``squeeze_on_release`` the right
-            hand closes again then, before the left hand opens fully. 0: the left hand opens at once [rad].
-        squeeze_to_limits: that second close drives each finger joint to its joint limit in its closing direction
-            instead of to the grasp's closed target: fingers that reached their targets around a thin handle
-            without pressing on it (the can's, once the left hand let go of it) close on until they meet it.
     """
 
     carry_speed: float = 0.5
@@ -105,14 +73,11 @@ class HandoverLeafParams:
     moved_m: float = 0.05
     seen_tol_m: float = 0.025
     squeeze_on_release: bool = False
-    squeeze_to_limits: bool = False
-    loosen_left_rad: float = 0.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.carry_speed <= 1.0:
             raise ValueError(f"carry_speed must lie in (0, 1], got {self.carry_speed}")
-        for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "moved_deg", "moved_m", "seen_tol_m",
-                     "loosen_left_rad"):
+        for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "moved_deg", "moved_m", "seen_tol_m"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not 0.0 <= self.remeasure_min_fitness <= 1.0:
@@ -217,20 +182,10 @@ class Handover(SkillBehaviour):
         T_world_left = kin.model.fk(q_closed, robot.frames["left_ee"])
         T_world_object = T_world_left @ self._T_ee_object
         T_palm_object = np.linalg.inv(kin.model.fk(q_closed, robot.frames["right_palm_center"])) @ T_world_object
-        squeeze = squeeze_targets(robot, grasp) if self._params.squeeze_to_limits else grasp.closed_map()
-        left_open, left_effort = robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm")
-        if self._params.loosen_left_rad > 0.0:
-            # the left fingers let go of the object but still cage it: it settles into the right hand, which closes on
-            # it again before the left hand opens
-            caged = loosened(actions.measured_q(ctx), left_open, robot.hand_preset("left", "closed"),
-                             self._params.loosen_left_rad)
-            actions.command_hand(ctx, "left", caged, left_effort)
-            if self._params.squeeze_on_release:
-                actions.command_hand(ctx, "right", squeeze, grasp.effort_map())
-        actions.command_hand(ctx, "left", left_open, left_effort)
+        actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         if self._params.squeeze_on_release:
             # the object settles into the right hand as the left lets go: fingers whose contact moved close on
-            actions.command_hand(ctx, "right", squeeze, grasp.effort_map())
+            actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
         kin.collision.set_held_object(None)  # the right hand holds it now
         failure = self._left_away(cancel, kin, T_world_left, T_world_object, reg)
         if failure is not None and cancel.is_set():
