@@ -56,9 +56,8 @@ categories:                   # per-category overrides on top of skills: {catego
       open_clearance_m: 0.015        # open only 15 mm wider than the grasp on either side, and keep the grasps whose
       sweep: true                    # fingers then close onto their contacts without meeting the handle or the spout:
                                      # from the open preset finger A came down on the can's handle bar in all 15 first
-                                     # grasps replayed from light_green demos (7 held through the lift); with both, in
-                                     # six demos (S = 0..4, 16) all 6 first grasps and 13 of all 16 held by all three
-                                     # fingers through the lift
+                                     # grasps replayed from light_green demos (7 held through the lift); with both, the
+                                     # first grasp held the can through the lift in 22 of 24 demos (20 by all three)
       side_finger_offset_m: 0.032    # both side fingers on the can's surface: in light_green demos the first supportive
                                      # hold began with two fingers in 2 of 15 runs (5 of 8 without), kept all three
                                      # throughout in 4 of 15 (1 of 8), turned under 12 deg in 6 of 15 (1 of 8); but
