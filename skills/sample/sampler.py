@@ -1,8 +1,9 @@
 """Supportive grasp sampling (paper Sec. "Grasp Sampling of the Supportive Arm").
 
 Render the deformed mesh from virtual cameras above the object, sample antipodal pairs on
-the depth image, verify them on the mesh (contacts, friction cones, gripper width; optionally a
-keep-out sphere around the functional point and room for a 3-finger gripper's side fingers), rank
+the depth image, verify them on the mesh (contacts, friction cones, gripper width; optionally the
+fingers' sweep from the opened gripper onto the contacts clear of other parts, a keep-out sphere around the
+functional point and room for a 3-finger gripper's side fingers), rank
 them by robust Ferrari-Canny epsilon, select greedily with a minimal horizontal separation
 and double them by a 180 deg turn about the approach axis.
 """
