@@ -14,13 +14,19 @@ MODEL = RobotModel.from_config(CFG)
 FRAMES = ("left_ee", "right_palm_center", "right_index_tip", "head_camera_optical", "left_arm_link4")
 
 
+def _load_robot(cid: int) -> tuple[int, dict[str, int], dict[str, int]]:
+    """The URDF in PyBullet client ``cid``: its body, joint indices by joint name and by child link name."""
+    body = pb.loadURDF(str(CFG.urdf_path), useFixedBase=True, physicsClientId=cid)
+    joints = {pb.getJointInfo(body, i, physicsClientId=cid)[1].decode(): i
+              for i in range(pb.getNumJoints(body, physicsClientId=cid))}
+    links = {pb.getJointInfo(body, i, physicsClientId=cid)[12].decode(): i for i in joints.values()}
+    return body, joints, links
+
+
 def test_fk_matches_pybullet_link_frames() -> None:
     cid = pb.connect(pb.DIRECT)
     try:
-        body = pb.loadURDF(str(CFG.urdf_path), useFixedBase=True, physicsClientId=cid)
-        joints = {pb.getJointInfo(body, i, physicsClientId=cid)[1].decode(): i
-                  for i in range(pb.getNumJoints(body, physicsClientId=cid))}
-        links = {pb.getJointInfo(body, i, physicsClientId=cid)[12].decode(): i for i in joints.values()}
+        body, joints, links = _load_robot(cid)
         rng = np.random.default_rng(11)
         for _ in range(5):
             q = rng.uniform(MODEL.lower, MODEL.upper)
@@ -44,13 +50,11 @@ def test_free_configurations_are_free_in_pybullet() -> None:
     cm = CollisionModel(MODEL)
     cid = pb.connect(pb.DIRECT)
     try:
-        body = pb.loadURDF(str(CFG.urdf_path), useFixedBase=True, physicsClientId=cid)
+        body, joints, links = _load_robot(cid)
         half = [s / 2 for s in CFG.table.size_xyz]
         table = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=cid),
                                    basePosition=CFG.table.center_xyz, physicsClientId=cid)
-        joints = {pb.getJointInfo(body, i, physicsClientId=cid)[1].decode(): i
-                  for i in range(pb.getNumJoints(body, physicsClientId=cid))}
-        side = {i: pb.getJointInfo(body, i, physicsClientId=cid)[12].decode().split("_")[0] for i in joints.values()}
+        side = {i: link.split("_")[0] for link, i in links.items()}
 
         def left_right_penetration(q: np.ndarray) -> float:
             for name, value in zip(MODEL.joint_names, q, strict=True):
@@ -96,10 +100,7 @@ def test_the_gripper_preshape_opens_the_pads_to_the_width_in_pybullet() -> None:
     thickness = SampleParams().finger_thickness_m
     cid = pb.connect(pb.DIRECT)
     try:
-        body = pb.loadURDF(str(CFG.urdf_path), useFixedBase=True, physicsClientId=cid)
-        joints = {pb.getJointInfo(body, i, physicsClientId=cid)[1].decode(): i
-                  for i in range(pb.getNumJoints(body, physicsClientId=cid))}
-        links = {pb.getJointInfo(body, i, physicsClientId=cid)[12].decode(): i for i in joints.values()}
+        body, joints, links = _load_robot(cid)
         widths = (0.06, 0.09, 0.12, 0.15)
         previous = None
         for width in widths:
