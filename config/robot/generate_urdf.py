@@ -39,6 +39,9 @@ ARM_SEGMENTS = [
 ]
 FLANGE_OFFSET_M = 0.045
 PALM_LENGTH_M = 0.115  # right palm, wrist to finger bases
+# right fingers' distal joints (as a human finger's two outer joints together, ~126 deg): with 1.6 rad, as the
+# proximal joints, the closed fingers' tips stayed ~27 mm from the palm, a loose cage around a 16-22 mm can handle
+RIGHT_DISTAL_UPPER_RAD = 2.2
 INDEX_PAD_FROM_END_M = 0.008  # right_index_tip: pad centre this far back from the distal's end
 
 
@@ -255,7 +258,7 @@ def _hand() -> str:
                 f"0 0 {l1}",
                 axis="0 1 0",
                 lower=0.0,
-                upper=1.6,
+                upper=RIGHT_DISTAL_UPPER_RAD,
                 effort=4.0,
                 velocity=2.5,
             )

@@ -37,6 +37,9 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     palm_facing_world: [0.0, 1.0, 0.0]  # half the upright samples turn the right palm toward the robot's left
     quality_weight: 0.5              # prefer firm supportive grasps: + 0.5 (1 - quality / best) to Eq. 2
     centre_weight: 0.0               # grasps near the centroid (less torque to turn it) left the hands no room: off
+    closed_hand_check: false         # the spray bottle's closed fingers (targets past where they stop on it) met the left
+                                     # gripper at q* in 4 of 6 in-hand re-plans of white demos S = 0..5 with it on, all
+                                     # three of S = 0 ending handover_infeasible (2 of 6 functional, as without): off
   handover:
     carry_speed: 0.5                 # share of the velocity limits while the left hand carries the object
     remeasure: true                  # in-hand ICP again at the handover pose: is the object still there?
@@ -63,6 +66,11 @@ categories:                   # per-category overrides on top of skills: {catego
                                      # throughout in 4 of 15 (1 of 8), turned under 12 deg in 6 of 15 (1 of 8); but
                                      # per run as many drops from either hand and misses on the table (22 runs: 0.45,
                                      # 0.45, 0.64; 8 without: 0.38, 0.5, 0.63), functional 1 of 22 (0 of 8)
+    plan_handover:
+      closed_hand_check: true        # the right fingers closed around the handle keep off the left gripper: with the new
+                                     # can grasp alone (S = 12..15) the 3 right-hand closes whose fingers met the left
+                                     # gripper's lost the can, the 3 that did not held it; with the check S = 12..17
+                                     # ended functional 4 of 6 at the first handover (0 of 6 on the old grasp)
     handover:
       remeasure: false               # the re-measurement at the handover pose: over 18 of them in light_green demos the
                                      # can had moved 0.7 mm / 1.0 deg median in the gripper since the view pose, the

@@ -93,7 +93,7 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
     from skills.kinematics.ik import solve_ik
     from skills.observe.view_pose import ViewPoseParams, compute_view_pose
     from skills.plan_handover.algorithm import plan_handover
-    from skills.plan_handover.params import HandoverParams
+    from skills.plan_handover.params import HandoverParams, closed_hand_check_targets
     from skills.sample import SampleParams, sample_supportive_grasps
 
     obs, reg = scene["observation"], scene["registration"]
@@ -117,7 +117,9 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
                                              T_world_object=reg.T_world_object,
                                              object_points_world=np.asarray(reg.deformed_mesh.vertices),
                                              q_base=q_home, functional_point_world=reg.functional_point_world,
-                                             functional_pregrasp_offset_m=category.grasp.pregrasp_offset_m))
+                                             functional_pregrasp_offset_m=category.grasp.pregrasp_offset_m,
+                                             right_hand_closed=closed_hand_check_targets(
+                                                 hp, category.grasp.open_map(), category.grasp.closed_map())))
     row["handover_pose_computation"] = {"seconds": plan.seconds, "cpu_s": cpu, "found": plan.found,
                                         "n_evaluated": plan.n_evaluated}
     if not plan.found:

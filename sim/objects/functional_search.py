@@ -13,7 +13,8 @@ as JSON lines; ``sim/objects/category_files.py`` holds the chosen one. A candida
    held by a *soft* fixture (``--holder-force-n``, standing in for the supportive gripper) during the
    approach and the closing, released before the lift: on the canonical model and on training
    instances (the palm keeps its offset from each instance's functional point, as registration
-   transfers it). Held-out instances are never used.
+   transfers it). Held-out instances are never used. ``--train N`` picks N training instances at random,
+   ``--instances NAME ...`` names them; finger targets are kept within the URDF's joint limits.
 
 The best candidates are then re-run under palm-pose perturbations (+-4 mm, +-4 deg) on the canonical
 model and ranked by how many stay functional.
@@ -185,7 +186,7 @@ def sample_candidate(category: str, base: Candidate, rng: np.random.Generator) -
     """A random candidate: pose uniform in ``SEARCH_BOX``, finger targets ``base`` +-0.3 rad."""
     box = SEARCH_BOX[category]
     off = [rng.uniform(lo, hi) for lo, hi in box["offset_m"]]
-    closed = np.clip(np.asarray(base.closed) + rng.uniform(-0.3, 0.3, len(base.closed)), 0.0, 1.58)
+    closed = np.asarray(base.closed) + rng.uniform(-0.3, 0.3, len(base.closed))
     return Candidate(round(float(rng.uniform(*box["yaw_deg"])), 2), round(float(rng.uniform(*box["roll_deg"])), 2),
                      (round(float(off[0]), 4), round(float(off[1]), 4), round(float(off[2]), 4)),
                      tuple(round(float(v), 3) for v in closed))
@@ -195,7 +196,7 @@ def sample_local(base: Candidate, rng: np.random.Generator, offset_m: float, ang
                  finger_rad: float) -> Candidate:
     """A candidate near ``base``: offsets +-offset_m, yaw and roll +-angle_deg, finger targets +-finger_rad."""
     off = np.asarray(base.offset_m) + rng.uniform(-offset_m, offset_m, 3)
-    closed = np.clip(np.asarray(base.closed) + rng.uniform(-finger_rad, finger_rad, len(base.closed)), 0.0, 1.58)
+    closed = np.asarray(base.closed) + rng.uniform(-finger_rad, finger_rad, len(base.closed))
     return Candidate(round(float(base.yaw_deg + rng.uniform(-angle_deg, angle_deg)), 2),
                      round(float(base.roll_deg + rng.uniform(-angle_deg, angle_deg)), 2),
                      (round(float(off[0]), 4), round(float(off[1]), 4), round(float(off[2]), 4)),
@@ -231,6 +232,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--trials", type=int, default=150)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--train", type=int, default=3, help="training instances checked besides the canonical one")
+    ap.add_argument("--instances", nargs="+", metavar="NAME",
+                    help="check these training instances (folder names) instead of --train random ones")
     ap.add_argument("--clearance-mm", type=float, default=3.0)
     ap.add_argument("--holder-force-n", type=float, default=30.0)
     ap.add_argument("--keep", type=int, default=5, help="candidates re-run under perturbations")
@@ -273,7 +276,15 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(args.seed)
     canonical = cat.canonical()
     train = [load_instance(f) for f in cat.instance_folders("train")]
-    picks = [train[int(i)] for i in rng.choice(len(train), size=min(args.train, len(train)), replace=False)]
+    if args.instances:
+        by_name = {i.folder.name: i for i in train}
+        unknown = sorted(set(args.instances) - set(by_name))
+        if unknown:
+            print(f"functional_search: no training instance(s) {unknown}; valid: {sorted(by_name)}", file=sys.stderr)
+            return 2
+        picks = [by_name[n] for n in args.instances]
+    else:
+        picks = [train[int(i)] for i in rng.choice(len(train), size=min(args.train, len(train)), replace=False)]
     base = current(args.category)
     bench = Bench(cat, args.clearance_mm / 1000.0, args.holder_force_n)
     found: list[tuple[int, float, Candidate, float, float]] = []

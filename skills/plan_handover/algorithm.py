@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -64,6 +64,7 @@ class _Search:
     n_evaluated: int = 0
     T_palm_pregrasp: np.ndarray | None = None  # (4, 4) right pregrasp in the functional palm frame, checked by IK
     srs: dict[str, SrsArm | None] = field(default_factory=dict)  # closed-form IK geometry per arm (None: DLS)
+    right_closed: list[tuple[int, float]] = field(default_factory=list)  # (full-q index, closed target) per finger
 
 
 def _xyz(T: np.ndarray) -> tuple[float, float, float]:
@@ -86,6 +87,26 @@ def _offset(xyz: Sequence[float] | None) -> np.ndarray | None:
     T = np.eye(4)
     T[:3, 3] = np.asarray(xyz, dtype=float).reshape(3)
     return T
+
+
+def _closed_right(robot: RobotModel, right_hand_closed: Mapping[str, float] | None) -> list[tuple[int, float]]:
+    if not right_hand_closed:
+        return []
+    unknown = sorted(set(right_hand_closed) - set(robot.index))
+    if unknown:
+        raise InvalidInput(f"right_hand_closed names unknown joints {unknown}")
+    return [(robot.index[j], float(v)) for j, v in right_hand_closed.items()]
+
+
+def _closed_hand_free(s: _Search, q_full: np.ndarray, touch: Sequence[AllowedContact]) -> bool:
+    """The candidate with the right fingers at their closed targets: they wrap around the handle, where no part
+    of the left gripper may be (the fingers would stop on it instead of the object)."""
+    if not s.right_closed:
+        return True
+    q = q_full.copy()
+    for k, v in s.right_closed:
+        q[k] = v
+    return s.collision.is_free(q, touch)
 
 
 def _make_search(robot: RobotModel, collision: CollisionModel, params: HandoverParams,
@@ -223,6 +244,9 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
         if not s.collision.is_free(q_full, touch) or _held_points_collide(s, q_full, q_w, f_w):
             s.rejected["collision"] += 1
             continue
+        if not _closed_hand_free(s, q_full, touch):
+            s.rejected["closed_hand_collision"] += 1
+            continue
         s.n_evaluated += 1
         c = grasp_cost + joint_limit_proximity_cost(np.concatenate([ql, qr]), s.lower, s.upper, s.params.eps_rad)
         if (c < best.cost or best.T_j is None) and s.T_palm_pregrasp is not None:
@@ -296,7 +320,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
                   object_radius_m: float | None = None, object_center_world: np.ndarray | None = None,
                   q_base: np.ndarray | None = None, object_points_world: np.ndarray | None = None,
                   functional_point_world: np.ndarray | None = None,
-                  functional_pregrasp_offset_m: Sequence[float] | None = None) -> HandoverPlan:
+                  functional_pregrasp_offset_m: Sequence[float] | None = None,
+                  right_hand_closed: Mapping[str, float] | None = None) -> HandoverPlan:
     """Algorithm 1: the best handover h* = (q*, f*) over supportive grasps and sampled T_j.
 
     Args:
@@ -338,6 +363,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
                      object_points_world)
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
+    s.right_closed = _closed_right(robot, right_hand_closed)
     best = _Best()
     grasp_joints: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     box_lo, box_hi = np.asarray(params.box_min_world, float), np.asarray(params.box_max_world, float)
@@ -377,7 +403,8 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
                       q_base: np.ndarray | None = None, q_ref_left: np.ndarray | None = None,
                       q_ref_right: np.ndarray | None = None,
                       object_points_world: np.ndarray | None = None,
-                      functional_pregrasp_offset_m: Sequence[float] | None = None) -> HandoverPlan:
+                      functional_pregrasp_offset_m: Sequence[float] | None = None,
+                      right_hand_closed: Mapping[str, float] | None = None) -> HandoverPlan:
     """Algorithm 1 with the supportive grasp fixed (the object is already in the left hand).
 
     Searches only T_j: identity first, then ``n_local`` transforms near it, then
@@ -392,7 +419,7 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
         q_base, object_points_world: as in :func:`plan_handover` (object pose, sphere and
             points at ``T_world_grasp``).
         q_ref_left, q_ref_right: (7,) IK references (e.g. the current arm joints) [rad].
-        functional_pregrasp_offset_m: as in :func:`plan_handover`.
+        functional_pregrasp_offset_m, right_hand_closed: as in :func:`plan_handover`.
     """
     t0 = time.perf_counter()
     params = params or HandoverParams()
@@ -402,6 +429,7 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
                      object_points_world)
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
+    s.right_closed = _closed_right(robot, right_hand_closed)
     best = _Best()
     m = 0.5 * (T_q[:3, 3] + T_f[:3, 3])
     local = sample_local_transforms(s.rng, params.n_local, m, params.local_translation_m, params.local_angle_rad)

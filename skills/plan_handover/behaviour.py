@@ -11,7 +11,7 @@ import numpy as np
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.plan_handover.algorithm import plan_handover
-from skills.plan_handover.params import HandoverParams
+from skills.plan_handover.params import HandoverParams, closed_hand_check_targets
 
 
 class PlanHandover(SkillBehaviour):
@@ -33,7 +33,9 @@ class PlanHandover(SkillBehaviour):
                              object_points_world=np.asarray(reg.deformed_mesh.vertices),
                              q_base=kin.model.full_q(actions.measured_q(ctx)),
                              functional_point_world=reg.functional_point_world,
-                             functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m)
+                             functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m,
+                             right_hand_closed=closed_hand_check_targets(params, ctx.category.grasp.open_map(),
+                                                                         ctx.category.grasp.closed_map()))
         components = {"handover_pose_computation": plan.seconds}
         if not plan.found:
             return Failed("handover_infeasible", plan.reason, {"rejected": plan.rejected,

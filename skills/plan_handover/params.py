@@ -6,6 +6,7 @@ Lengths in metres, angles in radians. Poses are 4x4 ``T_world_<frame>`` in the w
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -16,7 +17,8 @@ HANDOVER_INFEASIBLE = "handover_infeasible"
 # why grasps (first four) and handover candidates (the rest) were rejected
 REJECT_KEYS = ("hands_too_close", "blocks_functional", "grasp_infeasible", "grasp_collision", "pregrasp_infeasible",
                "pregrasp_collision",
-               "reach_left", "reach_right", "ik_left", "ik_right", "collision", "pregrasp_right", "costlier_grasp")
+               "reach_left", "reach_right", "ik_left", "ik_right", "collision", "closed_hand_collision",
+               "pregrasp_right", "costlier_grasp")
 
 
 @dataclass(frozen=True)
@@ -64,6 +66,12 @@ class HandoverParams:
             grasp's distance d_i to the object's centroid (of ``object_points_world``): gravity's torque
             about the fingers grows with it, and the object turns in the gripper while it is carried;
             0 leaves it out.
+        closed_hand_check: the behaviours pass the functional grasp's closed finger targets to the search
+            (``right_hand_closed``): a candidate must also be collision-free with the right fingers closed
+            around the handle, where the left gripper must not be (fingers that stop on it lose the object).
+        closed_hand_fraction: where the check puts the fingers: this share of the way from the open to the
+            closed targets (1: the targets, which lie past the handle; the can grasp's fingers stop on it at
+            0.75-0.95 of the way, placed exactly on the canonical and training cans).
         seed: seed of the transform sampler and the IK seeds.
     """
 
@@ -91,12 +99,17 @@ class HandoverParams:
     palm_facing_spread_deg: float = 45.0
     quality_weight: float = 0.0
     centre_weight: float = 0.0
+    closed_hand_check: bool = True
+    closed_hand_fraction: float = 1.0
     seed: int = 0
 
     def __post_init__(self) -> None:
         for name in ("min_hand_distance_m", "min_functional_distance_m", "quality_weight", "centre_weight"):
             if not getattr(self, name) >= 0.0:
                 raise InvalidInput(f"HandoverParams.{name} must be >= 0, got {getattr(self, name)}")
+        if not 0.0 <= self.closed_hand_fraction <= 1.0:
+            raise InvalidInput(f"HandoverParams.closed_hand_fraction must lie in [0, 1], got "
+                               f"{self.closed_hand_fraction}")
         if not 0.0 <= self.palm_facing_fraction <= 1.0 or not 0.0 <= self.palm_facing_spread_deg <= 180.0:
             raise InvalidInput("HandoverParams.palm_facing_fraction must lie in [0, 1] and palm_facing_spread_deg "
                                f"in [0, 180], got {self.palm_facing_fraction}, {self.palm_facing_spread_deg}")
@@ -157,3 +170,14 @@ class HandoverPlan:
     rejected: dict[str, int] = field(default_factory=dict)
     n_evaluated: int = 0
     seconds: float = 0.0
+
+
+def closed_hand_check_targets(params: HandoverParams, open_targets: Mapping[str, float],
+                              closed_targets: Mapping[str, float]) -> dict[str, float] | None:
+    """The right fingers' joints [rad] the handover search checks closed (``params.closed_hand_fraction`` of
+    the way from ``open_targets`` to ``closed_targets``), or None with ``closed_hand_check`` off."""
+    if not params.closed_hand_check:
+        return None
+    f = params.closed_hand_fraction
+    return {j: float(open_targets.get(j, 0.0)) + f * (float(v) - float(open_targets.get(j, 0.0)))
+            for j, v in closed_targets.items()}

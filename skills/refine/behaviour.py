@@ -11,8 +11,9 @@ import numpy as np
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.handover.behaviour import right_pregrasp
+from skills.kinematics.collision import CollisionResult
 from skills.plan_handover.algorithm import replan_from_grasp
-from skills.plan_handover.params import HandoverParams
+from skills.plan_handover.params import HandoverParams, closed_hand_check_targets
 from skills.refine.correction import applied_in_hand_pose
 from skills.refine.in_hand import refine_in_hand
 from skills.refine.params import InHandParams
@@ -63,6 +64,16 @@ class Refine(SkillBehaviour):
         kin.collision.set_held_object(None)
         actions.set_obstacles(kin, None)
         check = kin.collision.check(q_handover, _touch(f_prime)) if ik.found and pre.found else None
+        closed_fingers = closed_hand_check_targets(ctx.tree.skill_params("plan_handover", HandoverParams),
+                                                   ctx.category.grasp.open_map(), ctx.category.grasp.closed_map())
+        if check is not None and check.free and closed_fingers:
+            # the fingers closed around the handle must not meet the left gripper either (HandoverParams)
+            q_closed = q_handover.copy()
+            for joint, value in closed_fingers.items():
+                q_closed[kin.model.index[joint]] = value
+            closed = kin.collision.check(q_closed, _touch(f_prime))
+            if not closed.free:
+                check = CollisionResult(False, f"closed right hand: {closed.reason}", closed.min_distance_m)
         free = check is not None and check.free
         if free and self._pregrasp(kin, reg, T_ee_object_actual, f_prime, ik.q, q_full, plan.q_left) is None:
             free = False
@@ -87,7 +98,8 @@ class Refine(SkillBehaviour):
                                       T_world_object=T_world_object_star, object_points_world=points_star,
                                       q_base=q_full,
                                       q_ref_left=plan.q_left, q_ref_right=plan.q_right,
-                                      functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m)
+                                      functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m,
+                                      right_hand_closed=closed_fingers)
         components["handover_pose_computation"] = replanned.seconds
         if not replanned.found:
             return Failed("handover_infeasible", f"after in-hand correction: {why_not}{replanned.reason}",

@@ -22,12 +22,12 @@ def _bench(*args: str, timeout: float = 240.0) -> subprocess.CompletedProcess[st
 
 @pytest.mark.slow
 def test_bench_planning_times_every_component_of_one_scene(tmp_path: Path) -> None:
-    out = _bench("--category", "watering_can", "--instance", "yellow", "--yaws", "0", "--seed", "0",
+    out = _bench("--category", "watering_can", "--instance", "dark_green", "--yaws", "0", "--seed", "0",
                  "--json", str(tmp_path / "p.json"))
     assert out.returncode == 0, out.stderr
     report = json.loads((tmp_path / "p.json").read_text())
     (scene,) = report["categories"]["watering_can"]["scenes"]
-    assert scene["instance"] == "yellow" and scene["prepared"]
+    assert scene["instance"] == "dark_green" and scene["prepared"]
     (row,) = scene["runs"]
     sampled = row["supportive_grasp_sampling"]
     assert sampled["found"] and sampled["grasps"] >= 2 and sampled["grasps"] % 2 == 0  # doubled by 180 deg

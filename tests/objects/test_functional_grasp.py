@@ -169,3 +169,11 @@ def test_open_hand_stays_clear_of_the_object_along_the_approach(category: str) -
     finally:
         bench.close()
     assert gap >= 0.003, f"open hand {1000 * gap:.1f} mm from the {category}"
+
+
+def test_search_refuses_an_unknown_training_instance(capsys: pytest.CaptureFixture[str]) -> None:
+    from sim.objects.functional_search import main
+
+    assert main(["--category", "watering_can", "--instances", "train_04", "no_such_can", "--trials", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no_such_can" in err[0] and "train_04" in err[0]

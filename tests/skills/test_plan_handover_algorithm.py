@@ -265,3 +265,42 @@ def test_centre_weight_prefers_a_supportive_grasp_near_the_centroid(scene, robot
     assert d[near.grasp_index] <= d[plain.grasp_index] + 1e-12
     with pytest.raises(InvalidInput):
         HandoverParams(centre_weight=-1.0)
+
+
+CAN_CLOSED = {"right_thumb_joint0": 0.937, "right_thumb_joint1": 0.581, "right_thumb_joint2": 0.139,
+              "right_index_joint1": 1.6, "right_index_joint2": 1.735, "right_middle_joint1": 1.6,
+              "right_middle_joint2": 1.836, "right_ring_joint1": 1.483, "right_ring_joint2": 1.797,
+              "right_little_joint1": 1.6, "right_little_joint2": 1.584}
+
+
+def test_the_chosen_handover_is_free_with_the_right_fingers_closed(scene, robot, collision, plan):
+    mesh, grasps, T_obj, f = scene
+    closed = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                           object_points_world=mesh.vertices, right_hand_closed=CAN_CLOSED)
+    assert closed.found
+    q = robot.with_arm(robot.with_arm(robot.full_q(None), "left", closed.q_left), "right", closed.q_right)
+    for joint, value in CAN_CLOSED.items():
+        q[robot.index[joint]] = value
+    p = closed.f_star[:3, 3]
+    assert collision.is_free(q, [AllowedContact("right_hand", (float(p[0]), float(p[1]), float(p[2])), 0.12)])
+    # closed targets equal to the hand the search checks anyway change nothing
+    home = robot.full_q(None)
+    same = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                         object_points_world=mesh.vertices,
+                         right_hand_closed={j: float(home[robot.index[j]]) for j in CAN_CLOSED})
+    assert same.found and np.allclose(same.q_star, plan.q_star) and same.rejected.get("closed_hand_collision", 0) == 0
+    with pytest.raises(InvalidInput, match="unknown joints"):
+        plan_handover(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                      right_hand_closed={"right_pinky_joint9": 1.0})
+
+
+def test_closed_hand_check_targets_follow_the_params() -> None:
+    from skills.plan_handover.params import closed_hand_check_targets
+
+    opened, closed = {"a": 0.3, "b": 0.0}, {"a": 0.9, "b": 2.0}
+    assert closed_hand_check_targets(HandoverParams(), opened, closed) == pytest.approx(closed)
+    half = closed_hand_check_targets(HandoverParams(closed_hand_fraction=0.5), opened, closed)
+    assert half == pytest.approx({"a": 0.6, "b": 1.0})
+    assert closed_hand_check_targets(HandoverParams(closed_hand_check=False), opened, closed) is None
+    with pytest.raises(InvalidInput, match="closed_hand_fraction"):
+        HandoverParams(closed_hand_fraction=1.5)

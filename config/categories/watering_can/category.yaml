@@ -4,13 +4,13 @@ category: watering_can
 canonical: canonical
 functional_grasp:
   frame: right_palm_center
-  xyz: [-0.121223, -0.011547, 0.110427]
-  quat_xyzw: [-0.67011, 0.053445, -0.058859, 0.737992]
+  xyz: [-0.119925, -0.009573, 0.099791]
+  quat_xyzw: [0.750074, 0.007462, -0.006579, -0.661279]
   pregrasp_offset_m: [-0.06, 0.0, -0.04]
   joints: [right_thumb_joint0, right_thumb_joint1, right_thumb_joint2, right_index_joint1, right_index_joint2, right_middle_joint1,
     right_middle_joint2, right_ring_joint1, right_ring_joint2, right_little_joint1, right_little_joint2]
   open: [0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-  closed: [0.865, 0.137, 0.0, 1.58, 1.446, 1.58, 1.44, 1.461, 0.939, 1.58, 1.254]
+  closed: [0.937, 0.581, 0.139, 1.6, 1.735, 1.6, 1.836, 1.483, 1.797, 1.6, 1.584]
   max_effort_nm: [6.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]
 supportive_gripper: {width_min_m: 0.015, width_max_m: 0.14}
 perception:
