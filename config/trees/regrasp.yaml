@@ -67,6 +67,8 @@ categories:                   # per-category overrides on top of skills: {catego
                                      # per run as many drops from either hand and misses on the table (22 runs: 0.45,
                                      # 0.45, 0.64; 8 without: 0.38, 0.5, 0.63), functional 1 of 22 (0 of 8)
     plan_handover:
+      n_transforms: 160              # with the check, 64 left S = 0, 1, 12, 15 handover_infeasible; 160: 2 of them
+                                     # functional (0.22 s for one search against 0.07-0.10)
       closed_hand_check: true        # the right fingers closed around the handle keep off the left gripper: with the new
                                      # can grasp alone (S = 12..15) the 3 right-hand closes whose fingers met the left
                                      # gripper's lost the can, the 3 that did not held it; with the check S = 12..17
