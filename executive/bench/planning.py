@@ -93,7 +93,7 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
     from skills.kinematics.ik import solve_ik
     from skills.observe.view_pose import ViewPoseParams, compute_view_pose
     from skills.plan_handover.algorithm import plan_handover
-    from skills.plan_handover.params import HandoverParams, closed_hand_check_targets
+    from skills.plan_handover.params import HandoverParams, closed_hand_check_targets, left_fingers
     from skills.sample import SampleParams, sample_supportive_grasps
 
     obs, reg = scene["observation"], scene["registration"]
@@ -119,7 +119,8 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
                                              q_base=q_home, functional_point_world=reg.functional_point_world,
                                              functional_pregrasp_offset_m=category.grasp.pregrasp_offset_m,
                                              right_hand_closed=closed_hand_check_targets(
-                                                 hp, category.grasp.open_map(), category.grasp.closed_map())))
+                                                 hp, category.grasp.open_map(), category.grasp.closed_map()),
+                                             left_hand=left_fingers(hp, model, sp.finger_thickness_m)))
     row["handover_pose_computation"] = {"seconds": plan.seconds, "cpu_s": cpu, "found": plan.found,
                                         "n_evaluated": plan.n_evaluated}
     if not plan.found:

@@ -18,6 +18,7 @@ from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.errors import InvalidInput
 from skills.grasp.inhand import MIN_SEEN, HoldCheck, fingers_hold, missing_side_finger, side_fingers
+from skills.grasp.preshape import SupportivePreshape
 from skills.handover.behaviour import HandoverLeafParams
 from skills.sample.params import SampleParams
 
@@ -71,60 +72,6 @@ def gripper_side_fingers(model: Any, q_full: np.ndarray, hand: str = "left_hand"
     base = [j for j in joints if pin_model.names[pin_model.parents[pin_model.getJointId(j)]] not in joints]
     T_inv = np.linalg.inv(model.fk(q_full, model.cfg.frames[frame]))
     return side_fingers({j: float((T_inv @ model.fk(q_full, j))[1, 3]) for j in base})
-
-
-PRESHAPE_BISECTIONS = 20  # halvings of a finger's travel when opening it to a given width
-
-
-def gripper_preshape(model: Any, q_full: np.ndarray, open_q: dict[str, float], closed_q: dict[str, float],
-                     open_width_m: float, pad_thickness_m: float, hand: str = "left_hand",
-                     frame: str = "left_ee") -> dict[str, float]:
-    """The hand opened only so far that the pads' inner faces lie ``open_width_m / 2`` from ``frame``'s z axis
-    at its origin's depth (the grasp depth): each finger's base joint between its ``open_q`` and ``closed_q``
-    values, the other joints at ``open_q`` (forward kinematics of the pad's axis, the child link of the base
-    joint's child joint). A finger that cannot open that wide stays at ``open_q``.
-
-    Args:
-        model: the robot model. q_full: a full configuration (the arm's joints do not matter).
-        open_q, closed_q: the hand's presets [rad]. open_width_m: the inner faces' distance [m].
-        pad_thickness_m: the pads' thickness along the closing line [m].
-    """
-    pin_model = model.model
-    joints = model.cfg.groups[hand]
-    parent = {j: pin_model.names[pin_model.parents[pin_model.getJointId(j)]] for j in joints}
-    bases = [j for j in joints if parent[j] not in joints]
-    out = dict(open_q)
-    q = model.full_q(q_full)
-    for j, v in open_q.items():
-        q[model.index[j]] = v
-    T_inv = np.linalg.inv(model.fk(q, model.cfg.frames[frame]))
-
-    def inner_face(base: str, tip_joint: str, value: float) -> float:
-        q[model.index[base]] = value
-        T = T_inv @ model.fk(q, tip_joint)
-        o, d = T[:3, 3], T[:3, 2]  # the pad's axis in the tool frame
-        if abs(d[2]) < 1e-6:
-            return float("inf")
-        x = o[0] - o[2] / d[2] * d[0]  # where it crosses the tool frame's xy plane
-        return abs(x) - 0.5 * pad_thickness_m
-
-    for base in bases:
-        tips = [j for j in joints if parent[j] == base]
-        if not tips or base not in closed_q:
-            continue
-        lo, hi = open_q[base], closed_q[base]  # inner face distance shrinks from lo to hi
-        if inner_face(base, tips[0], lo) <= 0.5 * open_width_m:
-            q[model.index[base]] = lo
-            continue
-        for _ in range(PRESHAPE_BISECTIONS):
-            mid = 0.5 * (lo + hi)
-            if inner_face(base, tips[0], mid) > 0.5 * open_width_m:
-                lo = mid
-            else:
-                hi = mid
-        out[base] = lo
-        q[model.index[base]] = open_q[base]
-    return out
 
 
 def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndarray:
@@ -320,12 +267,9 @@ class SupportiveGrasp(SkillBehaviour):
         ctx = self.context
         assert ctx is not None
         open_q = ctx.robot.hand_preset("left", "open")
-        if grasp.open_width_m is None:
-            return open_q
-        gripper = ctx.tree.skill_params("sample", SampleParams)
-        return gripper_preshape(kin.model, kin.model.full_q(actions.measured_q(ctx)), open_q,
-                                ctx.robot.hand_preset("left", "closed"), grasp.open_width_m,
-                                gripper.finger_thickness_m)
+        preshape = SupportivePreshape(kin.model, open_q, ctx.robot.hand_preset("left", "closed"),
+                                      ctx.tree.skill_params("sample", SampleParams).finger_thickness_m)
+        return preshape.approach(grasp) or open_q
 
     def _side_regrasp(self, cancel: threading.Event, kin: Any, params: SupportiveGraspParams, T_grasp: np.ndarray,
                       T_pre: np.ndarray, hold: HoldCheck, reg: Any,

@@ -28,7 +28,7 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -98,6 +98,22 @@ def _closed_right(robot: RobotModel, right_hand_closed: Mapping[str, float] | No
     return [(robot.index[j], float(v)) for j, v in right_hand_closed.items()]
 
 
+class LeftFingers(Protocol):
+    """The left fingers a supportive grasp comes down with (``skills.grasp.preshape.SupportivePreshape``);
+    None keeps those of ``q_base``."""
+
+    def approach(self, grasp: Any) -> Mapping[str, float] | None: ...
+
+
+def _with_fingers(robot: RobotModel, q_full: np.ndarray, fingers: Mapping[str, float] | None) -> np.ndarray:
+    if not fingers:
+        return q_full
+    q = q_full.copy()
+    for joint, value in fingers.items():
+        q[robot.index[joint]] = float(value)
+    return q
+
+
 def _closed_hand_free(s: _Search, q_full: np.ndarray, touch: Sequence[AllowedContact]) -> bool:
     """The candidate with the right fingers at their closed targets: they wrap around the handle, where no part
     of the left gripper may be (the fingers would stop on it instead of the object)."""
@@ -165,22 +181,25 @@ def _held_points_collide(s: _Search, q_full: np.ndarray, T_world_ee: np.ndarray,
     return field is not None and float(field.distance(pts).min()) - s.pad_m < s.collision.params.world_margin_m
 
 
-def _check_grasp(s: _Search, T_grasp: np.ndarray, T_pregrasp: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """Left arm IK + collision at the grasp (gripper may touch the object) and its pregrasp."""
+def _check_grasp(s: _Search, T_grasp: np.ndarray, T_pregrasp: np.ndarray,
+                 fingers: Mapping[str, float] | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+    """Left arm IK + collision at the grasp (gripper may touch the object) and its pregrasp, the left fingers
+    at ``fingers`` (as the grasp comes down; None: those of ``q_base``)."""
     q_home_left = s.q_base[s.robot.group_indices("left")]
-    r = s.robot.ik("left", T_grasp, q_ref=q_home_left, params=s.ik_grasp, rng=s.rng, q_full=s.q_base)
+    q_open = _with_fingers(s.robot, s.q_base, fingers)
+    r = s.robot.ik("left", T_grasp, q_ref=q_home_left, params=s.ik_grasp, rng=s.rng, q_full=q_open)
     if not r.found:
         s.rejected["grasp_infeasible"] += 1
         return None
     touch = [AllowedContact("left_hand", _xyz(T_grasp), s.params.left_contact_radius_m)]
-    if not s.collision.is_free(s.robot.with_arm(s.q_base, "left", r.q), touch):
+    if not s.collision.is_free(s.robot.with_arm(q_open, "left", r.q), touch):
         s.rejected["grasp_collision"] += 1
         return None
-    rp = s.robot.ik("left", T_pregrasp, q_ref=r.q, params=s.ik_grasp, rng=s.rng, q_full=s.q_base)
+    rp = s.robot.ik("left", T_pregrasp, q_ref=r.q, params=s.ik_grasp, rng=s.rng, q_full=q_open)
     if not rp.found:
         s.rejected["pregrasp_infeasible"] += 1
         return None
-    if not s.collision.is_free(s.robot.with_arm(s.q_base, "left", rp.q)):
+    if not s.collision.is_free(s.robot.with_arm(q_open, "left", rp.q)):
         s.rejected["pregrasp_collision"] += 1
         return None
     return r.q, rp.q
@@ -223,6 +242,7 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
         T_ee_world = np.linalg.inv(T_q)
         s.points_ee = s.points @ T_ee_world[:3, :3].T + T_ee_world[:3, 3]
     ref_left, ref_right = q_ref
+    q_base = s.q_base
     for T_j in transforms:
         q_w, f_w = T_j @ T_q, T_j @ T_f
         if not reachable(s.robot, "left", q_w, s.T_last_left, s.ik.reach_margin_m)[0]:
@@ -231,15 +251,15 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
         if not reachable(s.robot, "right", f_w, s.T_last_right, s.ik.reach_margin_m)[0]:
             s.rejected["reach_right"] += 1
             continue
-        ql = _arm_ik(s, "left", q_w, ref_left, s.q_base)
+        ql = _arm_ik(s, "left", q_w, ref_left, q_base)
         if ql is None:
             s.rejected["ik_left"] += 1
             continue
-        qr = _arm_ik(s, "right", f_w, ref_right, s.q_base)
+        qr = _arm_ik(s, "right", f_w, ref_right, q_base)
         if qr is None:
             s.rejected["ik_right"] += 1
             continue
-        q_full = s.robot.with_arm(s.robot.with_arm(s.q_base, "left", ql), "right", qr)
+        q_full = s.robot.with_arm(s.robot.with_arm(q_base, "left", ql), "right", qr)
         touch = [AllowedContact("right_hand", _xyz(f_w), s.params.right_contact_radius_m)]
         if not s.collision.is_free(q_full, touch) or _held_points_collide(s, q_full, q_w, f_w):
             s.rejected["collision"] += 1
@@ -321,7 +341,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
                   q_base: np.ndarray | None = None, object_points_world: np.ndarray | None = None,
                   functional_point_world: np.ndarray | None = None,
                   functional_pregrasp_offset_m: Sequence[float] | None = None,
-                  right_hand_closed: Mapping[str, float] | None = None) -> HandoverPlan:
+                  right_hand_closed: Mapping[str, float] | None = None,
+                  left_hand: LeftFingers | None = None) -> HandoverPlan:
     """Algorithm 1: the best handover h* = (q*, f*) over supportive grasps and sampled T_j.
 
     Args:
@@ -345,6 +366,13 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
             ``params.min_functional_distance_m`` > 0, grasps closer to it are skipped.
         functional_pregrasp_offset_m: (3,) the right hand's pregrasp offset in the palm frame [m]
             (``FunctionalGrasp.pregrasp_offset_m``); when given, the chosen h* also reaches it.
+        right_hand_closed: the right fingers' closed targets by joint name; when given, each candidate is
+            also checked with the right fingers there (they close around the handle, where no part of the left
+            gripper may be; ``closed_hand_check_targets``).
+        left_hand: the left fingers per supportive grasp (``SupportivePreshape``): the grasp and its pregrasp
+            are checked with the fingers it comes down with (the SupportiveGrasp leaf's preshape); None: the
+            left fingers of ``q_base``. The handover candidates keep the fingers of ``q_base`` (at planning
+            time: open, as the left hand opens at the handover to let go).
 
     Returns:
         HandoverPlan; ``found=False`` with reason ``handover_infeasible: ...`` and rejection
@@ -380,7 +408,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
         if to_point < params.min_functional_distance_m:
             s.rejected["blocks_functional"] += 1
             continue
-        joints = _check_grasp(s, T_q, T_pre)
+        fingers = None if left_hand is None else left_hand.approach(grasps[i])
+        joints = _check_grasp(s, T_q, T_pre, fingers)
         if joints is None:
             continue
         grasp_joints[i] = joints
@@ -417,7 +446,7 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
         T_world_functional: (4, 4) functional grasp consistent with it (e.g. f' = f* T_view).
         robot, collision, params, rng, T_world_object, object_radius_m, object_center_world,
         q_base, object_points_world: as in :func:`plan_handover` (object pose, sphere and
-            points at ``T_world_grasp``).
+            points at ``T_world_grasp``; ``q_base`` with the left fingers as they hold the object).
         q_ref_left, q_ref_right: (7,) IK references (e.g. the current arm joints) [rad].
         functional_pregrasp_offset_m, right_hand_closed: as in :func:`plan_handover`.
     """

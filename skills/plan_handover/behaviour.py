@@ -11,7 +11,8 @@ import numpy as np
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from skills.plan_handover.algorithm import plan_handover
-from skills.plan_handover.params import HandoverParams, closed_hand_check_targets
+from skills.plan_handover.params import HandoverParams, closed_hand_check_targets, left_fingers
+from skills.sample.params import SampleParams
 
 
 class PlanHandover(SkillBehaviour):
@@ -35,7 +36,9 @@ class PlanHandover(SkillBehaviour):
                              functional_point_world=reg.functional_point_world,
                              functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m,
                              right_hand_closed=closed_hand_check_targets(params, ctx.category.grasp.open_map(),
-                                                                         ctx.category.grasp.closed_map()))
+                                                                         ctx.category.grasp.closed_map()),
+                             left_hand=left_fingers(params, kin.model,
+                                                    ctx.tree.skill_params("sample", SampleParams).finger_thickness_m))
         components = {"handover_pose_computation": plan.seconds}
         if not plan.found:
             return Failed("handover_infeasible", plan.reason, {"rejected": plan.rejected,

@@ -8,10 +8,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from skills.errors import InvalidInput
+from skills.grasp.preshape import SupportivePreshape
 
 HANDOVER_INFEASIBLE = "handover_infeasible"
 # why grasps (first four) and handover candidates (the rest) were rejected
@@ -72,6 +74,9 @@ class HandoverParams:
         closed_hand_fraction: where the check puts the fingers: this share of the way from the open to the
             closed targets (1: the targets, which lie past the handle; the can grasp's fingers stop on it at
             0.75-0.95 of the way, placed exactly on the canonical and training cans).
+        left_hand_fingers: the behaviours pass the left fingers per supportive grasp (``left_hand``): the
+            grasp and its pregrasp are checked with the fingers the grasp leaf comes down with (opened only as
+            wide as the grasp needs, where the sampler says so); false: as measured at planning time (open).
         seed: seed of the transform sampler and the IK seeds.
     """
 
@@ -101,6 +106,7 @@ class HandoverParams:
     centre_weight: float = 0.0
     closed_hand_check: bool = True
     closed_hand_fraction: float = 1.0
+    left_hand_fingers: bool = True
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -181,3 +187,11 @@ def closed_hand_check_targets(params: HandoverParams, open_targets: Mapping[str,
     f = params.closed_hand_fraction
     return {j: float(open_targets.get(j, 0.0)) + f * (float(v) - float(open_targets.get(j, 0.0)))
             for j, v in closed_targets.items()}
+
+
+def left_fingers(params: HandoverParams, model: Any, pad_thickness_m: float) -> SupportivePreshape | None:
+    """The left fingers per supportive grasp the search checks (``params.left_hand_fingers``), or None."""
+    if not params.left_hand_fingers:
+        return None
+    return SupportivePreshape(model, model.cfg.hand_preset("left", "open"), model.cfg.hand_preset("left", "closed"),
+                              pad_thickness_m)

@@ -93,7 +93,7 @@ def test_free_configurations_are_free_in_pybullet() -> None:
 def test_the_gripper_preshape_opens_the_pads_to_the_width_in_pybullet() -> None:
     """``gripper_preshape`` by pinocchio's FK and the pad thickness; PyBullet's ray tests from the tool frame's
     origin along its x axis find the pads' inner faces that far out (within the pads' tilt)."""
-    from skills.grasp.behaviour import gripper_preshape
+    from skills.grasp.preshape import gripper_preshape
     from skills.sample.params import SampleParams
 
     open_q, closed_q = CFG.hand_preset("left", "open"), CFG.hand_preset("left", "closed")

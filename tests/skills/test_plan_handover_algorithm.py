@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+import trimesh
 from test_sample_grasps import TABLE_Z, cylinder_mesh, cylinder_pose
 
 from skills.errors import InvalidInput
@@ -304,3 +305,90 @@ def test_closed_hand_check_targets_follow_the_params() -> None:
     assert closed_hand_check_targets(HandoverParams(closed_hand_check=False), opened, closed) is None
     with pytest.raises(InvalidInput, match="closed_hand_fraction"):
         HandoverParams(closed_hand_fraction=1.5)
+
+
+def _lying_canonical_can(yaw_deg: float) -> tuple[trimesh.Trimesh, np.ndarray]:
+    """The canonical can on its side on the table, turned ``yaw_deg`` about the world z; mesh and pose."""
+    from test_sample_grasps import CATEGORIES
+
+    R = trimesh.transformations.rotation_matrix(math.radians(yaw_deg), [0, 0, 1]) @ \
+        trimesh.transformations.rotation_matrix(math.pi / 2, [1, 0, 0])
+    mesh = trimesh.load(str(CATEGORIES / "watering_can" / "canonical" / "mesh.obj"), force="mesh")
+    mesh.apply_transform(R)
+    lo, hi = mesh.bounds
+    t = np.array([0.55 - (lo[0] + hi[0]) / 2, 0.1 - (lo[1] + hi[1]) / 2, TABLE_Z - lo[2]])
+    mesh.apply_translation(t)
+    T = R.copy()
+    T[:3, 3] += t
+    return mesh, T
+
+
+@pytest.mark.parametrize("yaw_deg", [90.0, -120.0])
+def test_supportive_grasps_are_checked_with_the_fingers_they_come_down_with(robot, collision, yaw_deg):
+    """With ``left_hand`` the grasp check opens the left fingers as the SupportiveGrasp leaf does (only as
+    wide as the grasp needs), not to the open preset of planning time: on the lying canonical can a grasp
+    whose wide-open fingers reach into the table is kept, and the kept grasps' IK solutions are free with
+    their own fingers."""
+    from skills.objects.category import load_category
+    from skills.plan_handover.params import left_fingers
+
+    cat = load_category("watering_can")
+    mesh, T_obj = _lying_canonical_can(yaw_deg)
+    point = (T_obj @ np.append(cat.canonical().functional_point, 1.0))[:3]
+    sp = SampleParams(seed=0, n_cameras=5, support_z_m=TABLE_Z, open_clearance_m=0.015, sweep=True,
+                      width_min_m=cat.gripper_width_min_m, width_max_m=cat.gripper_width_max_m)
+    grasps = sample_supportive_grasps(mesh, sp, keep_out_world=point).grasps
+    assert grasps and all(g.open_width_m is not None for g in grasps)
+    hp = HandoverParams(seed=0, n_transforms=4, object_up_tolerance_deg=30.0, palm_facing_world=(0.0, 1.0, 0.0),
+                        min_functional_distance_m=0.08, quality_weight=0.5)
+    fingers = left_fingers(hp, robot, sp.finger_thickness_m)
+    assert fingers is not None and left_fingers(dataclasses.replace(hp, left_hand_fingers=False), robot, 0.01) is None
+
+    def plan_with(left_hand):
+        return plan_handover(grasps, T_obj @ cat.T_object_palm(), robot, collision, hp, T_world_object=T_obj,
+                             object_points_world=mesh.vertices, functional_point_world=point, left_hand=left_hand)
+
+    opened, preshaped = plan_with(None), plan_with(fingers)
+    assert opened.rejected.get("grasp_collision", 0) >= 1
+    assert preshaped.rejected.get("grasp_collision", 0) < opened.rejected["grasp_collision"]
+    # every grasp the preshaped search kept is free at its IK solution with the fingers it comes down with
+    home = robot.full_q(None)
+    kept = 0
+    for g in grasps:
+        ik = robot.ik("left", g.T_world_grasp, q_ref=home[robot.group_indices("left")], q_full=home,
+                      rng=np.random.default_rng(0))
+        if not ik.found:
+            continue
+        T = g.T_world_grasp
+        touch = [AllowedContact("left_hand", (float(T[0, 3]), float(T[1, 3]), float(T[2, 3])), hp.left_contact_radius_m)]
+        q_open = robot.with_arm(home, "left", ik.q)
+        q_shaped = q_open.copy()
+        for joint, value in fingers.approach(g).items():
+            q_shaped[robot.index[joint]] = value
+        shaped, wide = collision.check(q_shaped, touch), collision.check(q_open, touch)
+        if shaped.free and not wide.free:
+            kept += 1
+            assert "left_finger" in wide.reason  # the wide-open fingers, not the arm
+    assert kept >= 1
+
+
+def test_supportive_preshape_opens_to_the_grasp_width(robot):
+    """``approach`` opens to ``open_width_m`` (None without one: the open preset): the base joints between
+    the presets, narrower widths closed further, the other joints open."""
+    from skills.grasp.preshape import SupportivePreshape, gripper_preshape
+    from skills.sample.params import SupportiveGrasp
+
+    cfg = robot.cfg
+    open_q, closed_q = cfg.hand_preset("left", "open"), cfg.hand_preset("left", "closed")
+    shape = SupportivePreshape(robot, open_q, closed_q, 0.01)
+    T = np.eye(4)
+    grasp = SupportiveGrasp(T_world_grasp=T, T_world_pregrasp=T, width_m=0.06, quality=1.0,
+                            contacts_world=np.zeros((2, 3)), normals_world=np.zeros((2, 3)), open_width_m=0.09)
+    assert shape.approach(dataclasses.replace(grasp, open_width_m=None)) is None
+    wide, narrow = shape.approach(grasp), shape.approach(dataclasses.replace(grasp, open_width_m=0.06))
+    assert wide == gripper_preshape(robot, robot.full_q(None), open_q, closed_q, 0.09, 0.01)
+    for joint in open_q:
+        if joint.endswith("joint1"):
+            assert open_q[joint] < wide[joint] < narrow[joint] < closed_q[joint]
+        else:
+            assert wide[joint] == narrow[joint] == open_q[joint]
