@@ -360,7 +360,8 @@ def test_supportive_grasps_are_checked_with_the_fingers_they_come_down_with(robo
         if not ik.found:
             continue
         T = g.T_world_grasp
-        touch = [AllowedContact("left_hand", (float(T[0, 3]), float(T[1, 3]), float(T[2, 3])), hp.left_contact_radius_m)]
+        centre = (float(T[0, 3]), float(T[1, 3]), float(T[2, 3]))
+        touch = [AllowedContact("left_hand", centre, hp.left_contact_radius_m)]
         q_open = robot.with_arm(home, "left", ik.q)
         q_shaped = q_open.copy()
         for joint, value in fingers.approach(g).items():
