@@ -32,6 +32,8 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate
   plan_handover:
     n_transforms: 64                 # T_j per supportive grasp: 24 left the white bottle infeasible in 2 of 8 seeds
+    max_seconds: 0.25                # return the best handover so far after 0.25 s: over the planning bench's 11 found
+                                     # scenes the same grasp and cost as the full search, which took up to 0.85 s
     min_functional_distance_m: 0.08  # keep the supportive gripper off the trigger / handle the right hand takes
     object_up_tolerance_deg: 30.0    # hand the object over upright, as the functional grasp was made and tested
     palm_facing_world: [0.0, 1.0, 0.0]  # half the upright samples turn the right palm toward the robot's left

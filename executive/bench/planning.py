@@ -122,7 +122,8 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
                                                  hp, category.grasp.open_map(), category.grasp.closed_map()),
                                              left_hand=left_fingers(hp, model, sp.finger_thickness_m)))
     row["handover_pose_computation"] = {"seconds": plan.seconds, "cpu_s": cpu, "found": plan.found,
-                                        "n_evaluated": plan.n_evaluated}
+                                        "n_evaluated": plan.n_evaluated, "cost": round(float(plan.cost), 4),
+                                        "budget_hit": plan.budget_hit}
     if not plan.found:
         return row
     # the left gripper closed on h*'s supportive grasp, lifted; the right arm home

@@ -65,6 +65,8 @@ class _Search:
     T_palm_pregrasp: np.ndarray | None = None  # (4, 4) right pregrasp in the functional palm frame, checked by IK
     srs: dict[str, SrsArm | None] = field(default_factory=dict)  # closed-form IK geometry per arm (None: DLS)
     right_closed: list[tuple[int, float]] = field(default_factory=list)  # (full-q index, closed target) per finger
+    deadline: float = math.inf  # perf_counter time after which a search with an incumbent returns it
+    budget_hit: bool = False
 
 
 def _xyz(T: np.ndarray) -> tuple[float, float, float]:
@@ -244,6 +246,9 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
     ref_left, ref_right = q_ref
     q_base = s.q_base
     for T_j in transforms:
+        if best.T_j is not None and time.perf_counter() > s.deadline:
+            s.budget_hit = True
+            return
         q_w, f_w = T_j @ T_q, T_j @ T_f
         if not reachable(s.robot, "left", q_w, s.T_last_left, s.ik.reach_margin_m)[0]:
             s.rejected["reach_left"] += 1
@@ -292,7 +297,7 @@ def _plan(s: _Search, t0: float, best: _Best, T_world_object: np.ndarray | None,
     T_obj = best.T_j @ T_world_object if T_world_object is not None else None
     q_grasp, q_pre = grasp_joints.get(best.index, (None, None))
     return HandoverPlan(True, best.T_q, best.T_f, best.q_left, best.q_right, best.cost, best.index, best.T_j, T_obj,
-                        q_grasp, q_pre, "", rejected, s.n_evaluated, seconds)
+                        q_grasp, q_pre, "", rejected, s.n_evaluated, seconds, s.budget_hit)
 
 
 def _upright(rng: np.random.Generator, params: HandoverParams, T_world_object: np.ndarray | None,
@@ -390,6 +395,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     grasp_costs = _grasp_costs(grasps, params.quality_weight, params.centre_weight, centroid)
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
                      object_points_world)
+    s.deadline = t0 + params.max_seconds if params.max_seconds is not None else math.inf
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
     s.right_closed = _closed_right(robot, right_hand_closed)
     best = _Best()
@@ -397,6 +403,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     box_lo, box_hi = np.asarray(params.box_min_world, float), np.asarray(params.box_max_world, float)
     q_right_ref = s.q_base[robot.group_indices("right")]
     for i, (T_q, T_pre) in enumerate(poses[: params.max_grasps]):
+        if s.budget_hit:
+            break
         if grasp_costs[i] >= best.cost:
             s.rejected["costlier_grasp"] += 1  # its quality term alone exceeds the incumbent's cost
             continue
@@ -457,6 +465,7 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
     T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
                      object_points_world)
+    s.deadline = t0 + params.max_seconds if params.max_seconds is not None else math.inf
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
     s.right_closed = _closed_right(robot, right_hand_closed)
     best = _Best()
@@ -469,6 +478,6 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
     ref_r = q_ref_right if q_ref_right is not None else s.q_base[robot.group_indices("right")]
     for batch in (local, wide):
         _search_transforms(s, 0, T_q, T_f, batch, best, (np.asarray(ref_l, float), np.asarray(ref_r, float)))
-        if best.cost < params.c_stop and best.T_j is not None:
+        if (best.cost < params.c_stop or s.budget_hit) and best.T_j is not None:
             break
     return _plan(s, t0, best, T_obj, {}, "no sampled handover around the held grasp is feasible")

@@ -77,6 +77,9 @@ class HandoverParams:
         left_hand_fingers: the behaviours pass the left fingers per supportive grasp (``left_hand``): the
             grasp and its pregrasp are checked with the fingers the grasp leaf comes down with (opened only as
             wide as the grasp needs, where the sampler says so); false: as measured at planning time (open).
+        max_seconds: an anytime bound: once a feasible handover is found and this much time has passed, the
+            search returns the best so far (``HandoverPlan.budget_hit``); a search that has found none goes on
+            to its end. None: Algorithm 1's early stop (``c_stop``) only [s].
         seed: seed of the transform sampler and the IK seeds.
     """
 
@@ -107,12 +110,15 @@ class HandoverParams:
     closed_hand_check: bool = True
     closed_hand_fraction: float = 1.0
     left_hand_fingers: bool = True
+    max_seconds: float | None = None
     seed: int = 0
 
     def __post_init__(self) -> None:
         for name in ("min_hand_distance_m", "min_functional_distance_m", "quality_weight", "centre_weight"):
             if not getattr(self, name) >= 0.0:
                 raise InvalidInput(f"HandoverParams.{name} must be >= 0, got {getattr(self, name)}")
+        if self.max_seconds is not None and not (self.max_seconds > 0 and math.isfinite(self.max_seconds)):
+            raise InvalidInput(f"HandoverParams.max_seconds must be > 0 (or null), got {self.max_seconds}")
         if not 0.0 <= self.closed_hand_fraction <= 1.0:
             raise InvalidInput(f"HandoverParams.closed_hand_fraction must lie in [0, 1], got "
                                f"{self.closed_hand_fraction}")
@@ -159,6 +165,7 @@ class HandoverPlan:
         rejected: counts of rejected grasps/candidates by why (keys in ``REJECT_KEYS``).
         n_evaluated: handover candidates that reached the cost.
         seconds: wall-clock compute [s].
+        budget_hit: the search stopped at ``HandoverParams.max_seconds`` with the best handover so far.
     """
 
     found: bool
@@ -176,6 +183,7 @@ class HandoverPlan:
     rejected: dict[str, int] = field(default_factory=dict)
     n_evaluated: int = 0
     seconds: float = 0.0
+    budget_hit: bool = False
 
 
 def closed_hand_check_targets(params: HandoverParams, open_targets: Mapping[str, float],

@@ -393,3 +393,21 @@ def test_supportive_preshape_opens_to_the_grasp_width(robot):
             assert open_q[joint] < wide[joint] < narrow[joint] < closed_q[joint]
         else:
             assert wide[joint] == narrow[joint] == open_q[joint]
+
+
+def test_the_time_budget_returns_the_first_handover_found(scene, robot, collision, plan):
+    """``max_seconds``: once a feasible handover is found and the budget is spent, the search returns it
+    (``budget_hit``); with a budget it never reaches, the search is Algorithm 1's."""
+    mesh, grasps, T_obj, f = scene
+
+    def with_budget(seconds):
+        return plan_handover(grasps, f, robot, collision, HandoverParams(seed=0, max_seconds=seconds),
+                             T_world_object=T_obj, object_points_world=mesh.vertices)
+
+    spent = with_budget(1e-6)
+    assert spent.found and spent.budget_hit and spent.n_evaluated == 1
+    assert plan.n_evaluated > 1 and not plan.budget_hit and spent.cost >= plan.cost
+    ample = with_budget(3600.0)
+    assert not ample.budget_hit and ample.n_evaluated == plan.n_evaluated and np.allclose(ample.q_star, plan.q_star)
+    with pytest.raises(InvalidInput, match="max_seconds"):
+        HandoverParams(max_seconds=0.0)
