@@ -244,7 +244,6 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
         T_ee_world = np.linalg.inv(T_q)
         s.points_ee = s.points @ T_ee_world[:3, :3].T + T_ee_world[:3, 3]
     ref_left, ref_right = q_ref
-    q_base = s.q_base
     for T_j in transforms:
         if best.T_j is not None and time.perf_counter() > s.deadline:
             s.budget_hit = True
@@ -256,15 +255,15 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
         if not reachable(s.robot, "right", f_w, s.T_last_right, s.ik.reach_margin_m)[0]:
             s.rejected["reach_right"] += 1
             continue
-        ql = _arm_ik(s, "left", q_w, ref_left, q_base)
+        ql = _arm_ik(s, "left", q_w, ref_left, s.q_base)
         if ql is None:
             s.rejected["ik_left"] += 1
             continue
-        qr = _arm_ik(s, "right", f_w, ref_right, q_base)
+        qr = _arm_ik(s, "right", f_w, ref_right, s.q_base)
         if qr is None:
             s.rejected["ik_right"] += 1
             continue
-        q_full = s.robot.with_arm(s.robot.with_arm(q_base, "left", ql), "right", qr)
+        q_full = s.robot.with_arm(s.robot.with_arm(s.q_base, "left", ql), "right", qr)
         touch = [AllowedContact("right_hand", _xyz(f_w), s.params.right_contact_radius_m)]
         if not s.collision.is_free(q_full, touch) or _held_points_collide(s, q_full, q_w, f_w):
             s.rejected["collision"] += 1
