@@ -129,7 +129,9 @@ def _closed_hand_free(s: _Search, q_full: np.ndarray, touch: Sequence[AllowedCon
 
 def _make_search(robot: RobotModel, collision: CollisionModel, params: HandoverParams,
                  rng: np.random.Generator | None, q_base: np.ndarray | None, object_radius_m: float | None,
-                 object_center_world: np.ndarray | None, object_points_world: np.ndarray | None) -> _Search:
+                 object_center_world: np.ndarray | None, object_points_world: np.ndarray | None,
+                 t0: float) -> _Search:
+    """The search's state; its budget (``params.max_seconds``) counts from ``t0`` (``time.perf_counter``)."""
     q_full = robot.full_q(q_base)
     rng = rng if rng is not None else np.random.default_rng(params.seed)
     points, pad = None, 0.0
@@ -156,7 +158,8 @@ def _make_search(robot: RobotModel, collision: CollisionModel, params: HandoverP
         np.concatenate([robot.lower[left], robot.lower[right]]),
         np.concatenate([robot.upper[left], robot.upper[right]]),
         dict.fromkeys(REJECT_KEYS, 0), points, pad,
-        srs={arm: srs_arm(robot, arm, robot.default_frame(arm), q_full) for arm in ("left", "right")})
+        srs={arm: srs_arm(robot, arm, robot.default_frame(arm), q_full) for arm in ("left", "right")},
+        deadline=t0 + params.max_seconds if params.max_seconds is not None else math.inf)
 
 
 def _held_points_collide(s: _Search, q_full: np.ndarray, T_world_ee: np.ndarray, T_world_palm: np.ndarray) -> bool:
@@ -393,8 +396,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     centroid = None if object_points_world is None else np.asarray(object_points_world, float).reshape(-1, 3).mean(0)
     grasp_costs = _grasp_costs(grasps, params.quality_weight, params.centre_weight, centroid)
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
-                     object_points_world)
-    s.deadline = t0 + params.max_seconds if params.max_seconds is not None else math.inf
+                     object_points_world, t0)
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
     s.right_closed = _closed_right(robot, right_hand_closed)
     best = _Best()
@@ -463,8 +465,7 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
     T_f = _pose(T_world_functional, "T_world_functional")
     T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
-                     object_points_world)
-    s.deadline = t0 + params.max_seconds if params.max_seconds is not None else math.inf
+                     object_points_world, t0)
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
     s.right_closed = _closed_right(robot, right_hand_closed)
     best = _Best()
