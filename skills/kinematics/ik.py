@@ -132,6 +132,19 @@ def reachable(robot: RobotModel, arm: str, T_world_tool: np.ndarray, T_last_tool
     return True, ""
 
 
+def reachable_many(robot: RobotModel, arm: str, T_world_tools: np.ndarray, T_last_tool: np.ndarray,
+                   margin_m: float = 0.01) -> np.ndarray:
+    """:func:`reachable` of N tool poses (N, 4, 4) at once: (N,) bool."""
+    T = np.asarray(T_world_tools, dtype=float).reshape(-1, 4, 4)
+    s = _solver(robot, arm)
+    if s.wrist_in_last is None:
+        return np.ones(len(T), dtype=bool)
+    T_world_last = T @ np.linalg.inv(T_last_tool)
+    p_wrist = T_world_last[:, :3, :3] @ s.wrist_in_last + T_world_last[:, :3, 3]
+    d = np.linalg.norm(p_wrist - s.chain.shoulder_world, axis=1)
+    return (d <= s.reach_max + margin_m) & (d >= s.reach_min - margin_m)
+
+
 def _errors(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
     """Position [m] and rotation [rad] distance between two poses."""
     dp = float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3]))

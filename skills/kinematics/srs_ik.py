@@ -95,44 +95,52 @@ def _zyz(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def srs_ik(arm: SrsArm, T_world_tool: np.ndarray, swivel_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every solution of the tool pose for the given swivel angles.
+    """Every solution of the tool pose (or of N poses at once) for the given swivel angles.
 
     Args:
         arm: the arm geometry.
-        T_world_tool: (4, 4) tool pose, world.
+        T_world_tool: (4, 4) tool pose, world; or (N, 4, 4) poses, solved together.
         swivel_rad: (P,) swivel angles of the elbow about the S-W axis [rad] (0: joint 3 at 0).
 
     Returns:
-        q: (P * BRANCHES, 7) joint positions [rad], psi-major (row ``k * BRANCHES + branch``);
-        ok: (P * BRANCHES,) the solution exists (W within reach) and is within the limits.
+        q: (P * BRANCHES, 7) joint positions [rad], psi-major (row ``k * BRANCHES + branch``), or
+        (N, P * BRANCHES, 7) for N poses; zeros where the wrist centre is out of reach;
+        ok: (P * BRANCHES,) or (N, P * BRANCHES): the solution exists (W within reach) and is within the limits.
     """
+    T = np.asarray(T_world_tool, dtype=float)
+    single = T.ndim == 2
+    T = T.reshape(-1, 4, 4)
     psi = np.asarray(swivel_rad, dtype=float).reshape(-1)
-    T_base_last = np.linalg.inv(arm.T_world_base) @ np.asarray(T_world_tool, float) @ np.linalg.inv(arm.T_last_tool)
-    R7 = T_base_last[:3, :3]
-    w = T_base_last[:3, 3] - arm.wrist_m * R7[:, 2] - np.array([0.0, 0.0, arm.shoulder_m])  # S -> W
-    d = float(np.linalg.norm(w))
+    n = len(psi)
+    T_base_last = np.linalg.inv(arm.T_world_base) @ T @ np.linalg.inv(arm.T_last_tool)  # (N, 4, 4)
+    R7 = T_base_last[:, :3, :3]
+    w = T_base_last[:, :3, 3] - arm.wrist_m * R7[:, :, 2] - np.array([0.0, 0.0, arm.shoulder_m])  # (N, 3) S -> W
+    d = np.linalg.norm(w, axis=1)
     a, b = arm.upper_m, arm.fore_m
     c4 = (d * d - a * a - b * b) / (2 * a * b)
-    n = len(psi)
-    if not -1.0 <= c4 <= 1.0 or d < 1e-9:
-        return np.zeros((n * BRANCHES, 7)), np.zeros(n * BRANCHES, dtype=bool)
-    q1_ref = float(np.arctan2(w[1], w[0])) if np.hypot(w[0], w[1]) > 1e-12 else 0.0
-    phi = float(np.arctan2(np.hypot(w[0], w[1]), w[2]))
-    u = w / d
-    K = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
-    s, c = np.sin(psi)[:, None, None], np.cos(psi)[:, None, None]
-    R_psi = np.eye(3) + s * K + (1 - c) * (K @ K)  # (P, 3, 3) about S-W by psi
-    q = np.zeros((n, 2, 2, 2, 7))  # psi, elbow, shoulder, wrist
-    for e, q4 in enumerate((np.arccos(c4), -np.arccos(c4))):
+    valid = (c4 >= -1.0) & (c4 <= 1.0) & (d >= 1e-9)  # (N,)
+    c4 = np.clip(c4, -1.0, 1.0)
+    rho = np.hypot(w[:, 0], w[:, 1])
+    q1_ref = np.where(rho > 1e-12, np.arctan2(w[:, 1], w[:, 0]), 0.0)
+    phi = np.arctan2(rho, w[:, 2])
+    u = w / np.where(d >= 1e-9, d, 1.0)[:, None]
+    K = np.zeros((len(T), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -u[:, 2], u[:, 1], -u[:, 0]
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = u[:, 2], -u[:, 1], u[:, 0]
+    s, c = np.sin(psi)[None, :, None, None], np.cos(psi)[None, :, None, None]
+    R_psi = np.eye(3) + s * K[:, None] + (1 - c) * (K @ K)[:, None]  # (N, P, 3, 3) about S-W by psi
+    q = np.zeros((len(T), n, 2, 2, 2, 7))  # pose, psi, elbow, shoulder, wrist
+    for e, q4 in enumerate((np.arccos(c4), -np.arccos(c4))):  # (N,)
         q2_ref = phi - np.arctan2(b * np.sin(q4), a + b * np.cos(q4))
-        R03 = R_psi @ (_rz(np.array(q1_ref)) @ _ry(np.array(q2_ref)))  # (P, 3, 3)
-        R47 = np.swapaxes(R03 @ _ry(np.array(q4)), 1, 2) @ R7  # the same for both shoulder branches
+        R03 = R_psi @ (_rz(q1_ref) @ _ry(q2_ref))[:, None]  # (N, P, 3, 3)
+        R47 = np.swapaxes(R03 @ _ry(q4)[:, None], -1, -2) @ R7[:, None]  # the same for both shoulder branches
         shoulders, wrists = _zyz(R03), _zyz(R47)
         for sh in range(2):
             for wr in range(2):
-                q[:, e, sh, wr, :3] = shoulders[sh]
-                q[:, e, sh, wr, 3] = q4
-                q[:, e, sh, wr, 4:] = wrists[wr]
-    out = q.reshape(n * BRANCHES, 7)
-    ok = np.all((out >= arm.lower) & (out <= arm.upper), axis=1)
-    return out, ok
+                q[:, :, e, sh, wr, :3] = shoulders[sh]
+                q[:, :, e, sh, wr, 3] = q4[:, None]
+                q[:, :, e, sh, wr, 4:] = wrists[wr]
+    out = q.reshape(len(T), n * BRANCHES, 7)
+    out[~valid] = 0.0
+    ok = np.all((out >= arm.lower) & (out <= arm.upper), axis=2) & valid[:, None]
+    return (out[0], ok[0]) if single else (out, ok)

@@ -34,9 +34,9 @@ import numpy as np
 
 from skills.errors import InvalidInput
 from skills.kinematics.collision import AllowedContact, CollisionModel
-from skills.kinematics.ik import IkParams, reachable
+from skills.kinematics.ik import IkParams, reachable_many
 from skills.kinematics.model import RobotModel
-from skills.kinematics.srs_ik import SrsArm, srs_arm, srs_ik
+from skills.kinematics.srs_ik import BRANCHES, SrsArm, srs_arm, srs_ik
 from skills.plan_handover.cost import joint_limit_proximity_cost
 from skills.plan_handover.params import HANDOVER_INFEASIBLE, REJECT_KEYS, HandoverParams, HandoverPlan
 from skills.plan_handover.transforms import sample_local_transforms, sample_transforms, upright_rotations
@@ -224,6 +224,14 @@ class _Best:
 SWIVEL_GRID_RAD = np.linspace(-np.pi, np.pi, 36, endpoint=False)  # elbow positions tried by the closed form
 
 
+def _nearest(qs: np.ndarray, ok: np.ndarray, q_ref: np.ndarray) -> np.ndarray | None:
+    """The solution (7,) among ``qs[ok]`` nearest ``q_ref``, or None when there is none."""
+    if not ok.any():
+        return None
+    qs = qs[ok]
+    return qs[int(np.argmin(np.linalg.norm(qs - q_ref, axis=1)))]
+
+
 def _arm_ik(s: _Search, arm: str, T_world_tool: np.ndarray, q_ref: np.ndarray, q_full: np.ndarray) -> np.ndarray | None:
     """The arm's IK solution (7,) nearest ``q_ref`` for the tool pose, or None: in closed form over a grid
     of elbow swivels when the arm is an S-R-S chain (exact, ~10x cheaper than iterating), else damped
@@ -232,37 +240,70 @@ def _arm_ik(s: _Search, arm: str, T_world_tool: np.ndarray, q_ref: np.ndarray, q
     if arm_geometry is None:
         r = s.robot.ik(arm, T_world_tool, q_ref=q_ref, params=s.ik, rng=s.rng, q_full=q_full)
         return r.q if r.found else None
-    qs, ok = srs_ik(arm_geometry, T_world_tool, SWIVEL_GRID_RAD)
-    if not ok.any():
+    return _nearest(*srs_ik(arm_geometry, T_world_tool, SWIVEL_GRID_RAD), q_ref)
+
+
+@dataclass
+class _Solutions:
+    """One arm's closed-form solutions of a batch of poses: ``qs[row[j]]``, ``ok[row[j]]`` for pose j."""
+
+    row: np.ndarray  # (N,) row per pose (valid where the pose went to the solver)
+    qs: np.ndarray  # (M, K, 7)
+    ok: np.ndarray  # (M, K)
+
+
+def _batch_ik(s: _Search, arm: str, T_world_tools: np.ndarray, which: np.ndarray) -> _Solutions | None:
+    """The closed-form solutions of the poses ``T_world_tools[which]`` (N, 4, 4), all at once; None when the arm
+    is not an S-R-S chain (then each pose is solved when reached)."""
+    arm_geometry = s.srs.get(arm)
+    if arm_geometry is None:
         return None
-    qs = qs[ok]
-    return qs[int(np.argmin(np.linalg.norm(qs - q_ref, axis=1)))]
+    k = len(SWIVEL_GRID_RAD) * BRANCHES
+    if not which.any():
+        return _Solutions(np.full(len(which), -1), np.zeros((0, k, 7)), np.zeros((0, k), dtype=bool))
+    qs, ok = srs_ik(arm_geometry, T_world_tools[which], SWIVEL_GRID_RAD)
+    return _Solutions(np.cumsum(which) - 1, qs, ok)
+
+
+def _ik_of(s: _Search, arm: str, batch: _Solutions | None, j: int, T_world_tool: np.ndarray,
+           q_ref: np.ndarray) -> np.ndarray | None:
+    """Pose j's solution nearest ``q_ref``: from the batch, else solved now (:func:`_arm_ik`)."""
+    if batch is None:
+        return _arm_ik(s, arm, T_world_tool, q_ref, s.q_base)
+    k = int(batch.row[j])
+    return _nearest(batch.qs[k], batch.ok[k], q_ref)
 
 
 def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray, transforms: np.ndarray,
                        best: _Best, q_ref: tuple[np.ndarray, np.ndarray], grasp_cost: float = 0.0) -> None:
     """Inner loop of Algorithm 1 for one supportive grasp: evaluate every T_j, update ``best``
-    (``grasp_cost``: this grasp's share of the cost, added to Eq. 2)."""
+    (``grasp_cost``: this grasp's share of the cost, added to Eq. 2). The reach checks and the closed-form
+    IK of all T_j run as one batch first; then the candidates are taken in order."""
     if s.points is not None:  # the held object, rigid with this grasp's left_ee
         T_ee_world = np.linalg.inv(T_q)
         s.points_ee = s.points @ T_ee_world[:3, :3].T + T_ee_world[:3, 3]
     ref_left, ref_right = q_ref
-    for T_j in transforms:
+    q_ws, f_ws = transforms @ T_q, transforms @ T_f  # (N, 4, 4) both hands' poses
+    reach_left = reachable_many(s.robot, "left", q_ws, s.T_last_left, s.ik.reach_margin_m)
+    reach_right = reachable_many(s.robot, "right", f_ws, s.T_last_right, s.ik.reach_margin_m)
+    both = reach_left & reach_right
+    batch_left, batch_right = _batch_ik(s, "left", q_ws, both), _batch_ik(s, "right", f_ws, both)
+    for j, T_j in enumerate(transforms):
         if best.T_j is not None and time.perf_counter() > s.deadline:
             s.budget_hit = True
             return
-        q_w, f_w = T_j @ T_q, T_j @ T_f
-        if not reachable(s.robot, "left", q_w, s.T_last_left, s.ik.reach_margin_m)[0]:
+        q_w, f_w = q_ws[j], f_ws[j]
+        if not reach_left[j]:
             s.rejected["reach_left"] += 1
             continue
-        if not reachable(s.robot, "right", f_w, s.T_last_right, s.ik.reach_margin_m)[0]:
+        if not reach_right[j]:
             s.rejected["reach_right"] += 1
             continue
-        ql = _arm_ik(s, "left", q_w, ref_left, s.q_base)
+        ql = _ik_of(s, "left", batch_left, j, q_w, ref_left)
         if ql is None:
             s.rejected["ik_left"] += 1
             continue
-        qr = _arm_ik(s, "right", f_w, ref_right, s.q_base)
+        qr = _ik_of(s, "right", batch_right, j, f_w, ref_right)
         if qr is None:
             s.rejected["ik_right"] += 1
             continue

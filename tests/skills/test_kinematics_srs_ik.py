@@ -61,3 +61,31 @@ def test_joints_one_to_six_do_not_depend_on_the_roll() -> None:
     np.testing.assert_allclose(qa[:, :6], qb[:, :6], atol=1e-9)
     turn = (qb[:, 6] - qa[:, 6] + np.pi) % (2 * np.pi) - np.pi
     np.testing.assert_allclose(turn, 0.7, atol=1e-9)
+
+
+@pytest.mark.parametrize("arm", ["left", "right"])
+def test_a_batch_of_poses_gives_each_poses_solutions(arm: str) -> None:
+    """N poses at once (reachable ones and some out of reach) give exactly the solutions of one pose at a time,
+    and ``reachable_many`` agrees with ``reachable`` on every pose."""
+    from skills.kinematics.ik import reachable, reachable_many
+
+    geometry = srs_arm(MODEL, arm)
+    rng = np.random.default_rng(3)
+    idx, frame = MODEL.group_indices(arm), MODEL.default_frame(arm)
+    poses = []
+    for k in range(12):
+        T = MODEL.fk(MODEL.with_arm(MODEL.home, arm, rng.uniform(MODEL.lower[idx], MODEL.upper[idx])), frame)
+        if k % 4 == 0:
+            T[:3, 3] *= 3.0  # out of reach
+        poses.append(T)
+    qs, ok = srs_ik(geometry, np.array(poses), GRID)
+    assert qs.shape == (12, len(GRID) * BRANCHES, 7) and ok.shape == (12, len(GRID) * BRANCHES)
+    assert not ok[::4].any() and ok[1::4].any()
+    T_last = MODEL.T_last_frame(None, arm, frame)
+    many = reachable_many(MODEL, arm, np.array(poses), T_last)
+    for k, T in enumerate(poses):
+        one_q, one_ok = srs_ik(geometry, T, GRID)
+        np.testing.assert_array_equal(ok[k], one_ok)
+        np.testing.assert_allclose(qs[k][one_ok], one_q[one_ok], atol=1e-12)
+        assert many[k] == reachable(MODEL, arm, T, T_last)[0]
+    assert not many[::4].any()
