@@ -19,6 +19,16 @@ def axis_angle_matrix(axis: np.ndarray, angle_rad: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle_rad) * K + (1.0 - np.cos(angle_rad)) * (K @ K)
 
 
+def axis_angle_matrices(axes: np.ndarray, angles_rad: np.ndarray) -> np.ndarray:
+    """Rotation matrices (n, 3, 3) of ``angles_rad`` (n,) about the axes (n, 3) (Rodrigues, normalised here)."""
+    k = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    K = np.zeros((len(k), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
+    a = np.asarray(angles_rad, dtype=float)[:, None, None]
+    return np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * (K @ K)
+
+
 def transform_about_midpoint(m_world: np.ndarray, t_world: np.ndarray, R_world: np.ndarray) -> np.ndarray:
     """``T_j`` (4, 4): translate by ``t_world`` (3,) then rotate by ``R_world`` (3, 3) about
     the translated midpoint ``m_world + t_world``."""
@@ -53,14 +63,14 @@ def upright_rotations(rng: np.random.Generator, n: int, z_object_world: np.ndarr
         if np.hypot(v[0], v[1]) > 1e-6 and np.hypot(target[0], target[1]) > 1e-6:
             n_facing = int(round(n * float(np.clip(fraction, 0.0, 1.0))))
             yaw_facing = float(np.arctan2(target[1], target[0]) - np.arctan2(v[1], v[0]))
-    out = np.empty((n, 3, 3))
-    for k in range(n):
-        phi = rng.uniform(0.0, 2.0 * np.pi)
-        tilt = axis_angle_matrix(np.array([np.cos(phi), np.sin(phi), 0.0]), float(rng.uniform(0.0, tolerance_rad)))
-        psi = yaw_facing + rng.uniform(-spread, spread) if k < n_facing else rng.uniform(-np.pi, np.pi)
-        yaw = axis_angle_matrix(up, float(psi))
-        out[k] = tilt @ yaw @ align
-    return out
+    # per rotation, in this order: the tilt's axis direction, the tilt, the yaw (uniform draws, as rng.uniform)
+    u = rng.random((n, 3))
+    phi = 2.0 * np.pi * u[:, 0]
+    tilt = axis_angle_matrices(np.stack([np.cos(phi), np.sin(phi), np.zeros(n)], axis=1), tolerance_rad * u[:, 1])
+    psi = -np.pi + 2.0 * np.pi * u[:, 2]
+    psi[:n_facing] = yaw_facing + (-spread + (spread - -spread) * u[:n_facing, 2])
+    yaw = axis_angle_matrices(np.tile(up, (n, 1)), psi)
+    return tilt @ yaw @ align
 
 
 def sample_transforms(rng: np.random.Generator, n: int, m_world: np.ndarray, box_min: np.ndarray,
@@ -75,13 +85,14 @@ def sample_transforms(rng: np.random.Generator, n: int, m_world: np.ndarray, box
         max_angle_rad: rotation angles uniform in [0, max_angle_rad], axes uniform on S^2.
         rotations: (n, 3, 3) rotations to use instead (e.g. :func:`upright_rotations`).
     """
-    out = np.empty((n, 4, 4))
     targets = rng.uniform(box_min, box_max, size=(n, 3))
     axes = rng.normal(size=(n, 3))
     angles = rng.uniform(0.0, max_angle_rad, size=n)
-    for k in range(n):
-        R = axis_angle_matrix(axes[k], float(angles[k])) if rotations is None else rotations[k]
-        out[k] = transform_about_midpoint(m_world, targets[k] - m_world, R)
+    R = axis_angle_matrices(axes, angles) if rotations is None else np.asarray(rotations, dtype=float)
+    out = np.zeros((n, 4, 4))
+    out[:, :3, :3] = R
+    out[:, :3, 3] = targets - R @ m_world  # m + t - R m with t = target - m
+    out[:, 3, 3] = 1.0
     return out
 
 
