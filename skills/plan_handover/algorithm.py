@@ -287,7 +287,11 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
     reach_left = reachable_many(s.robot, "left", q_ws, s.T_last_left, s.ik.reach_margin_m)
     reach_right = reachable_many(s.robot, "right", f_ws, s.T_last_right, s.ik.reach_margin_m)
     both = reach_left & reach_right
-    batch_left, batch_right = _batch_ik(s, "left", q_ws, both), _batch_ik(s, "right", f_ws, both)
+    batch_left = _batch_ik(s, "left", q_ws, both)
+    solved_left = both.copy()  # the right arm is solved only where the left has a solution (else rejected first)
+    if batch_left is not None:
+        solved_left[both] = batch_left.ok.any(axis=1)
+    batch_right = _batch_ik(s, "right", f_ws, solved_left)
     for j, T_j in enumerate(transforms):
         if best.T_j is not None and time.perf_counter() > s.deadline:
             s.budget_hit = True

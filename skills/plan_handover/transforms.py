@@ -14,9 +14,7 @@ import numpy as np
 
 def axis_angle_matrix(axis: np.ndarray, angle_rad: float) -> np.ndarray:
     """Rotation matrix (3, 3) of ``angle_rad`` about the unit ``axis`` (3,) (Rodrigues)."""
-    k = axis / np.linalg.norm(axis)
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + np.sin(angle_rad) * K + (1.0 - np.cos(angle_rad)) * (K @ K)
+    return axis_angle_matrices(np.asarray(axis, dtype=float)[None], np.array([angle_rad], dtype=float))[0]
 
 
 def axis_angle_matrices(axes: np.ndarray, angles_rad: np.ndarray) -> np.ndarray:
@@ -29,12 +27,13 @@ def axis_angle_matrices(axes: np.ndarray, angles_rad: np.ndarray) -> np.ndarray:
     return np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * (K @ K)
 
 
-def transform_about_midpoint(m_world: np.ndarray, t_world: np.ndarray, R_world: np.ndarray) -> np.ndarray:
-    """``T_j`` (4, 4): translate by ``t_world`` (3,) then rotate by ``R_world`` (3, 3) about
-    the translated midpoint ``m_world + t_world``."""
-    T = np.eye(4)
-    T[:3, :3] = R_world
-    T[:3, 3] = m_world + t_world - R_world @ m_world
+def transforms_about_midpoint(m_world: np.ndarray, t_world: np.ndarray, R_world: np.ndarray) -> np.ndarray:
+    """``T_j`` (n, 4, 4): translate by ``t_world`` (n, 3) then rotate by ``R_world`` (n, 3, 3) about
+    the translated midpoint ``m_world + t_world`` (``m_world`` (3,))."""
+    T = np.zeros((len(R_world), 4, 4))
+    T[:, :3, :3] = R_world
+    T[:, :3, 3] = m_world + t_world - R_world @ m_world
+    T[:, 3, 3] = 1.0
     return T
 
 
@@ -89,11 +88,7 @@ def sample_transforms(rng: np.random.Generator, n: int, m_world: np.ndarray, box
     axes = rng.normal(size=(n, 3))
     angles = rng.uniform(0.0, max_angle_rad, size=n)
     R = axis_angle_matrices(axes, angles) if rotations is None else np.asarray(rotations, dtype=float)
-    out = np.zeros((n, 4, 4))
-    out[:, :3, :3] = R
-    out[:, :3, 3] = targets - R @ m_world  # m + t - R m with t = target - m
-    out[:, 3, 3] = 1.0
-    return out
+    return transforms_about_midpoint(m_world, targets - m_world, R)
 
 
 def sample_local_transforms(rng: np.random.Generator, n: int, m_world: np.ndarray, max_translation_m: float,
@@ -105,6 +100,5 @@ def sample_local_transforms(rng: np.random.Generator, n: int, m_world: np.ndarra
     t = rng.uniform(-max_translation_m, max_translation_m, size=(n, 3))
     axes = rng.normal(size=(n, 3))
     angles = rng.uniform(0.0, max_angle_rad, size=n)
-    for k in range(n):
-        out[k + 1] = transform_about_midpoint(m_world, t[k], axis_angle_matrix(axes[k], float(angles[k])))
+    out[1:] = transforms_about_midpoint(m_world, t, axis_angle_matrices(axes, angles))
     return out
