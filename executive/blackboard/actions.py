@@ -467,6 +467,18 @@ def command_hand(ctx: SkillContext, side: str, positions: dict[str, float], effo
     return ctx.client.hand(side, positions, efforts)
 
 
+def squeeze_left(ctx: SkillContext) -> Any:
+    """Close the left gripper again (its closed preset, its preset efforts) and judge the fingers anew: after a
+    stall they keep their last targets, so where they stand cannot tell whether the object has slipped out;
+    closed again, they stop short only on something between them. Returns the ``HoldCheck``."""
+    from skills.grasp.inhand import fingers_hold
+
+    robot = ctx.robot
+    open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
+    reply = command_hand(ctx, "left", closed_q, robot.hand_preset("left", "max_effort_nm"))
+    return fingers_hold(reply.state.as_dict(), open_q, closed_q, reply.stalled)
+
+
 def wait_robot_time(ctx: SkillContext, seconds: float, wall_timeout_s: float = 3.0) -> None:
     """Return once ``seconds`` of robot time have passed (joint-state stamps), or after ``wall_timeout_s``."""
     t_end = ctx.client.joint_state().stamp_s + seconds

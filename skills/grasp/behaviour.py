@@ -9,6 +9,7 @@ gripper. The object may move while the fingers close (it does in physics): ``ref
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -106,8 +107,9 @@ class Prepare(SkillBehaviour):
         kin.collision.set_held_object(None)
         actions.set_obstacles(kin, None)
         note = ""
-        if self._holding(inputs):
-            placed = self._put_down(inputs, cancel, kin)
+        holding = self._holding(inputs)
+        if holding:
+            placed = self._put_down(inputs, cancel, kin, pose_known=holding == "known")
             if placed is not None and cancel.is_set():
                 return placed
             note = "; the object put back on the table" if placed is None else \
@@ -116,36 +118,48 @@ class Prepare(SkillBehaviour):
         failure = actions.move_joints(ctx, home, cancel, "arms home")
         if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
             # the arms may end an attempt entangled (a handover that failed half-way): one arm after the other,
-            # each allowed to step out of a start in collision first
-            for group in ("right_arm", "left_arm"):
-                one = {j: robot.home[j] for j in robot.groups[group]}
-                failure = actions.move_joints(ctx, one, cancel, f"{group.replace('_', ' ')} home", fix_start_rad=0.2)
-                if failure is not None:
+            # each allowed to step out of a start in collision first; where the right arm finds no way home past
+            # the left, the left goes first
+            for order in (("right_arm", "left_arm"), ("left_arm", "right_arm")):
+                for group in order:
+                    one = {j: robot.home[j] for j in robot.groups[group]}
+                    failure = actions.move_joints(ctx, one, cancel, f"{group.replace('_', ' ')} home",
+                                                  fix_start_rad=0.2)
+                    if failure is not None:
+                        break
+                if failure is None or failure.cause != "motion_plan_failed" or cancel.is_set():
                     break
         actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         return failure or Done(feedback="arms home, hands open" + note)
 
-    def _holding(self, inputs: dict[str, Any]) -> bool:
-        """The attempt before ended with the object in the left gripper (no handover around the held grasp after
-        the in-hand correction, or a handover the right hand backed off from: the left hand never opened) and
-        its fingers still stop short of closed."""
+    def _holding(self, inputs: dict[str, Any]) -> str:
+        """Whether the attempt before ended with the object in the left gripper: "known" (no handover around the
+        held grasp after the in-hand correction, or a handover the right hand backed off from: the left hand never
+        opened, and its fingers still stop short of closed), "lost" (the camera saw the object gone from where it
+        should be at the view pose, or no view pose's in-hand fit found it, but the fingers, closed again, still
+        stop on something: it hangs turned far in the grasp, and carried home and let go there it falls off the
+        table), or "" (nothing held)."""
         ctx = self.context
         assert ctx is not None
         executed, reg, last = inputs[keys.EXECUTED_GRASP], inputs[keys.REGISTRATION], inputs[keys.FAILURE]
         if not executed or reg is None or "T_world_grasp" not in executed or last is None:
-            return False
+            return ""
+        if (last.cause == "object_dropped" and last.stage == "observe") or last.cause == "refinement_failed":
+            return "lost" if actions.squeeze_left(ctx).held else ""
         # after any other failure the left hand holds nothing or has opened (its fingers then stand part-closed
         # and look "short" of closed: five runs put nothing down before this check)
         if not ((last.cause == "handover_infeasible" and last.stage == "refine")
                 or last.cause == "functional_grasp_missed"):
-            return False
+            return ""
         robot = ctx.robot
         left = fingers_hold(actions.measured_q(ctx), robot.hand_preset("left", "open"),
                             robot.hand_preset("left", "closed"))
-        return left.held
+        return "known" if left.held else ""
 
-    def _put_down(self, inputs: dict[str, Any], cancel: threading.Event, kin: Any) -> Failed | None:
-        """Right arm home, the left hand to above where it picked the object, down, open, up."""
+    def _put_down(self, inputs: dict[str, Any], cancel: threading.Event, kin: Any,
+                  pose_known: bool = True) -> Failed | None:
+        """Right arm home, the left hand to above where it picked the object, down (as far as the object's
+        estimate in the gripper allows, ``put_down_pose``), open, up."""
         from skills.grasp.place import put_down_pose
 
         ctx = self.context
@@ -158,7 +172,8 @@ class Prepare(SkillBehaviour):
             return failure
         T_ee_object = np.asarray(executed["T_ee_object"])
         T_put = put_down_pose(np.asarray(executed["T_world_grasp"]), T_ee_object,
-                              np.asarray(reg.mesh_in_object_frame().vertices), robot.table.top_z, PUT_DOWN_CLEARANCE_M)
+                              np.asarray(reg.mesh_in_object_frame().vertices), robot.table.top_z, PUT_DOWN_CLEARANCE_M,
+                              pose_known=pose_known)
         T_above = translated(T_put, (0.0, 0.0, LIFT_M))
         # the held object must not drag over the table on the way
         kin.collision.set_held_object(*actions.held_spheres(reg, T_ee_object))
@@ -182,6 +197,42 @@ class Prepare(SkillBehaviour):
         # the object is down: a gripper that cannot back up straight is taken home by the planner
         actions.move_linear(ctx, "left", T_above, cancel, "left hand up from the table")
         return None
+
+
+def lift_verdict(seen: Any, on_table: Callable[[], int], squeeze: Callable[[], HoldCheck]
+                 ) -> tuple[Failed | None, HoldCheck | None]:
+    """The camera's word on the lifted object, after the fingers said they hold something.
+
+    The gripper may hide the object from the head camera. It missed if the object is still seen where it lay
+    (``on_table``: points seen there), or if the camera sees through where it should hang and nothing else is next
+    to the gripper (``seen.gone``); but an object turned in the grasp can hang hidden under the gripper while the
+    camera sees the table past where it should be. So then the fingers close again (``squeeze``): their last
+    targets stay where they stalled when the object slips out, so their positions alone cannot tell, closed again
+    they stop short only on something held. Hidden or held, the fingers' verdict stands (the view pose measures
+    where the object sits).
+
+    Args:
+        seen: ``ObjectEvidence`` at the pose the grasp expects the object in.
+        on_table: counts points seen where the object lay before the grasp (called only when it is not seen).
+        squeeze: closes the fingers again and judges them (called only when the camera says gone).
+
+    Returns:
+        (``grasp_missed`` or None, the squeeze's ``HoldCheck`` when the fingers were closed again).
+    """
+    if seen.present:
+        return None, None
+    n_left = on_table()
+    if n_left >= MIN_SEEN:
+        return Failed("grasp_missed", f"the object is still where it lay ({n_left} points seen there, {seen.seen} in "
+                      f"the gripper)", {"points": seen.seen, "points_on_table": n_left}), None
+    if not seen.gone:
+        return None, None
+    again = squeeze()
+    if again.held:
+        return None, again
+    return Failed("grasp_missed", f"the camera sees through where the object should hang ({seen.describe()}) and the "
+                  f"fingers close on nothing when closed again: {again.reason}",
+                  {"points": seen.seen, "seen_through": seen.seen_through, "closure": again.closure}), again
 
 
 class SupportiveGrasp(SkillBehaviour):
@@ -242,18 +293,19 @@ class SupportiveGrasp(SkillBehaviour):
         seen = actions.object_evidence(ctx, after, "left", frame, reg, T_world_ee @ T_ee_object, LIFT_SEEN_TOL_M,
                                        min_z_world=robot.table.top_z + 0.02)
         n_seen = seen.seen
-        if not seen.present:
-            # the gripper may hide the object from the head camera: it missed if the object is still seen where
-            # it lay, or if the camera sees through where it should hang; if it is hidden, the fingers' verdict
-            # stands (Observe looks again at the view pose)
-            n_left = actions.object_seen_in_hand(ctx, after, "left", frame, reg, reg.T_world_object, LIFT_SEEN_TOL_M,
-                                                 min_z_world=robot.table.top_z + 0.02)
-            if n_left >= MIN_SEEN:
-                return Failed("grasp_missed", f"the object is still where it lay ({n_left} points seen there, "
-                              f"{n_seen} in the gripper)", {"points": n_seen, "points_on_table": n_left})
-            if seen.gone:
-                return Failed("grasp_missed", f"the camera sees through where the object should hang "
-                              f"({seen.describe()})", {"points": n_seen, "seen_through": seen.seen_through})
+
+        def on_table() -> int:
+            return actions.object_seen_in_hand(ctx, after, "left", frame, reg, reg.T_world_object, LIFT_SEEN_TOL_M,
+                                               min_z_world=robot.table.top_z + 0.02)
+
+        failure, squeezed = lift_verdict(seen, on_table, lambda: actions.squeeze_left(ctx))
+        if squeezed is not None:
+            if ctx.recorder is not None:
+                ctx.recorder.event("hand", stage="grasp", side="left", held=squeezed.held, reason=squeezed.reason,
+                                   closure=round(squeezed.closure, 3), why=f"closed again: {seen.describe()}")
+            hold = squeezed
+        if failure is not None:
+            return failure
         actions.record_estimate(ctx, "grasp", T_world_grasp=T_grasp, T_ee_object=T_ee_object)
         executed = {"T_ee_object": T_ee_object, "T_world_grasp": T_grasp,
                     "grasp_index": plan.grasp_index, "width_m": grasp.width_m,

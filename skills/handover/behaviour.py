@@ -318,9 +318,7 @@ class Handover(SkillBehaviour):
         failure = actions.move_joints(ctx, home_right, cancel, "right arm home", allowed=transit, fix_start_rad=0.2)
         if failure is not None:
             return Failed(failure.cause, f"{why}; then {failure.message}", failure.evidence)
-        open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
-        squeeze = actions.command_hand(ctx, "left", closed_q, robot.hand_preset("left", "max_effort_nm"))
-        left = fingers_hold(squeeze.state.as_dict(), open_q, closed_q, squeeze.stalled)
+        left = actions.squeeze_left(ctx)
         if not left.held:
             return Failed("object_dropped", f"{why}; the left hand closes on nothing ({left.reason})",
                           {**evidence, "left_closure": left.closure})

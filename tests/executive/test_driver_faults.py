@@ -206,7 +206,8 @@ def _pinch(cylinder: Path, faults: list[str]) -> dict[str, float]:
     """A scripted pinch over the wire (pregrasp, grasp, close, lift) on the stand-in serving ``faults``.
 
     Returns the object's resting height, its height and horizontal travel after the lift [m] (ground
-    truth of sim/evaluate, for this test only), and whether the fingers' reply says they hold it.
+    truth of sim/evaluate, for this test only), and whether the fingers' reply says they hold it, after the
+    close and when closed again after the lift.
     """
     from drivers.client import RobotClient
     from drivers.server import DriverServer
@@ -259,21 +260,27 @@ def _pinch(cylinder: Path, faults: list[str]) -> dict[str, float]:
             move(poses["lift"], 1.5)
             time.sleep(0.5)  # robot time passes (the server steps at real time while idle)
             T_end = np.array(client.evaluate()["T_world_object"])
+            # closed again (the grasp leaf does it when the camera sees through where the object should hang)
+            again = client.hand("left", closed, {n: (5.0 if n.endswith("joint1") else 2.0) for n in hand})
+            held_again = fingers_hold(again.state.as_dict(), open_q, closed, again.stalled).held
     finally:
         backend.close()
     fired = server.faults.log if server.faults is not None else []
     return {"z0": z0, "z_end": float(T_end[2, 3]), "travel_m": float(np.linalg.norm(T_end[:2, 3] - xy0)),
-            "held": float(held), "fired": float(len(fired))}
+            "held": float(held), "held_again": float(held_again), "fired": float(len(fired))}
 
 
 def test_grasp_slip_drops_a_lifted_object_and_push_moves_it(cylinder: Path) -> None:
     """The stand-in's effects, through the driver's trigger path: without a fault the pinch lifts the
     cylinder; grasp_slip lets it fall back onto the table during the lift; object_displaced_on_grasp
-    moves it a few cm as the gripper closes (the grasp check then judges what the fingers caught)."""
+    moves it a few cm as the gripper closes (the grasp check then judges what the fingers caught). Closed
+    again after the lift, the fingers tell a held object from one that fell."""
     clean = _pinch(cylinder, [])
     assert clean["held"] and clean["z_end"] - clean["z0"] >= 0.08, clean
+    assert clean["held_again"], clean  # closed again, the fingers stop on the held object
     slip = _pinch(cylinder, ["grasp_slip"])
     assert slip["fired"] == 1 and slip["z_end"] - slip["z0"] < 0.03, slip
+    assert slip["held"] and not slip["held_again"], slip  # it fell: closed again, they meet nothing
     push = _pinch(cylinder, ["object_displaced_on_grasp"])
     assert push["fired"] == 1 and push["travel_m"] >= 0.015 + clean["travel_m"], (push, clean)
 
