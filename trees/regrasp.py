@@ -4,8 +4,9 @@ Retry and fallback branches are chosen by failure cause (DESIGN.md §6)::
 
     Guard "DriverGuard"                          driver_lost / estop -> halt, FAILURE
     └─ RetryOnCause "ReplanOnMiss"                grasp_missed, object_dropped, handover_infeasible from refine,
-       │                                          functional_grasp_missed (RetryHandover gave up): the
-       │                                          object is put back on the table, grasped again
+       │                                          functional_grasp_missed (RetryHandover gave up),
+       │                                          refinement_failed (OtherViewPose gave up): the object is
+       │                                          put back on the table, grasped again
        └─ Sequence "Attempt"
           ├─ prepare                              arms home, hands open
           ├─ RetryOnCause "Recapture"             perception_no_object, perception_low_confidence,
@@ -48,7 +49,10 @@ PLANNING_CAUSES = ("no_supportive_grasp", "handover_infeasible")
 # handover_infeasible@refine: the object turned in the left gripper so far that no handover is left around
 # the held grasp; functional_grasp_missed once RetryHandover gave up (it kept turning on the way): put it back
 # (Prepare) and grasp it again
-REPLAN_CAUSES = ("grasp_missed", "object_dropped", "handover_infeasible@refine", "functional_grasp_missed")
+# refinement_failed once OtherViewPose gave up (no view pose's in-hand fit found the object, turned far in the
+# gripper): put it back with its pose in the gripper taken as lost (Prepare), and begin again from the table
+REPLAN_CAUSES = ("grasp_missed", "object_dropped", "handover_infeasible@refine", "functional_grasp_missed",
+                 "refinement_failed")
 VIEW_CAUSES = ("refinement_failed",)
 HANDOVER_CAUSES = ("functional_grasp_missed", "motion_plan_failed")
 

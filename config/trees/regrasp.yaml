@@ -4,7 +4,8 @@ timeout_s: 900.0              # wall-clock bound of one run [s]
 workers: 2                    # worker threads for the skills' heavy work
 attempts:                     # bounded retries: the tree always ends
   replan: 3                   # re-perceive and re-plan after grasp_missed / object_dropped / handover_infeasible from refine
-                              # / functional_grasp_missed once RetryHandover gave up (the object is put back first);
+                              # / functional_grasp_missed once RetryHandover gave up / refinement_failed once
+                              # OtherViewPose gave up (the object is put back first);
                               # 2 left light_green runs ending after a missed first grasp and one more miss or drop
   perceive: 3                 # re-capture after perception failures / registration_diverged
   planning: 5                 # re-sample with more virtual cameras after no_supportive_grasp / handover_infeasible

@@ -42,6 +42,21 @@ def test_an_object_turned_in_the_gripper_is_not_pressed_into_the_table() -> None
     np.testing.assert_allclose(T[:2, 3], T_world_grasp[:2, 3])
 
 
+def test_an_object_whose_pose_in_the_gripper_is_lost_clears_the_table_however_it_hangs() -> None:
+    box = trimesh.creation.box(extents=[0.06, 0.2, 0.05])
+    T_world_grasp = _pose([np.pi, 0.0, 0.0], [0.5, 0.1, TABLE_Z + 0.03])
+    T_ee_object = _pose([0.0, 0.0, 0.0], [0.0, 0.07, 0.0])  # held near one end
+    T = put_down_pose(T_world_grasp, T_ee_object, np.asarray(box.vertices), TABLE_Z, 0.02, pose_known=False)
+    reach = np.linalg.norm(np.asarray(box.vertices) + [0.0, 0.07, 0.0], axis=1).max()  # the far end: 0.17 m
+    assert T[2, 3] == pytest.approx(TABLE_Z + 0.02 + reach)
+    for rotvec in ([np.pi / 2, 0.0, 0.0], [0.0, np.pi / 2, 0.0], [1.0, -0.5, 0.3]):  # however it turned about the tool
+        T_hanging = T @ _pose(rotvec, [0.0, 0.0, 0.0]) @ T_ee_object
+        lowest = (np.asarray(box.vertices) @ T_hanging[:3, :3].T + T_hanging[:3, 3])[:, 2].min()
+        assert lowest >= TABLE_Z + 0.02 - 1e-9
+    known = put_down_pose(T_world_grasp, T_ee_object, np.asarray(box.vertices), TABLE_Z, 0.02)
+    assert known[2, 3] < T[2, 3]  # the estimate, lying flat, would go lower
+
+
 def test_bad_input_raises() -> None:
     with pytest.raises(InvalidInput):
         put_down_pose(np.eye(3), np.eye(4), np.zeros((3, 3)), TABLE_Z, 0.02)

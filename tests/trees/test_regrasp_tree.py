@@ -139,6 +139,20 @@ def test_refinement_failure_tries_other_view_poses() -> None:
     assert coverage()["OtherViewPose"] == 2
 
 
+def test_refinement_failing_at_every_view_pose_puts_it_back_and_grasps_again() -> None:
+    cfg = TreeConfig(attempts=Attempts(view=2, replan=2))
+    tree, log, _, built = build({"direct_plan": ["ik_failed"] * 2, "refine": ["refinement_failed"] * 2}, cfg)
+    tick_to_end(tree)
+    assert tree.root.status == Status.SUCCESS
+    assert log.count("prepare") == 2 and log.count("grasp") == 2 and log.count("refine") == 3
+    assert coverage()["OtherViewPose"] == 1 and coverage()["ReplanOnMiss"] == 1
+    # and it ends: refinement failing every time fails the run after the bounded attempts
+    tree, log, _, _ = build({"direct_plan": ["ik_failed"] * 2, "refine": ["refinement_failed"] * 9}, cfg)
+    tick_to_end(tree)
+    assert tree.root.status == Status.FAILURE and failure().cause == "refinement_failed"
+    assert log.count("grasp") == 2 and log.count("refine") == 4
+
+
 def test_functional_grasp_missed_measures_again_and_hands_over_again() -> None:
     tree, log, _, _ = build({"direct_plan": ["ik_failed"], "handover": ["functional_grasp_missed"]})
     tick_to_end(tree)
