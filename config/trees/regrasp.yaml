@@ -48,6 +48,7 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     remeasure: true                  # in-hand ICP again at the handover pose: is the object still there?
     follow_remeasure: false          # and move f* with it (noisier there than at the view pose)
     squeeze_on_release: true         # the right hand closes again as the left lets go (white: held 4 of 6, against 2 of 6)
+    verify_lift_m: 0.05              # the right hand lifts the object 5 cm before its hold is checked (A/B: see README)
     moved_deg: 12.0                  # a re-measurement turned this far from the refined pose: measure it again (the grasp
                                      # holds ~4 deg; turns of 11 and 18 deg went unanswered at 25 and the bottle fell)
     moved_m: 0.05                    # its translation there reads 8-16 mm more than the truth (ten traced runs)

@@ -60,6 +60,9 @@ class HandoverLeafParams:
         seen_tol_m: the final check looks for the object within this of where the right hand should hold it [m].
         squeeze_on_release: the right hand closes again as soon as the left hand has opened (before the left arm
             backs away), on the object that has just settled into it.
+        verify_lift_m: once the left arm is away, the right hand lifts this far straight up before its hold is
+            checked [m] (0: checked where the handover left it): an object the handover pose left resting on the
+            table beside the right fingers looks held from the camera and the fingers, lifted it stays behind.
     """
 
     carry_speed: float = 0.5
@@ -73,11 +76,13 @@ class HandoverLeafParams:
     moved_m: float = 0.05
     seen_tol_m: float = 0.025
     squeeze_on_release: bool = False
+    verify_lift_m: float = 0.0
 
     def __post_init__(self) -> None:
         if not 0.0 < self.carry_speed <= 1.0:
             raise ValueError(f"carry_speed must lie in (0, 1], got {self.carry_speed}")
-        for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "moved_deg", "moved_m", "seen_tol_m"):
+        for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "moved_deg", "moved_m", "seen_tol_m",
+                     "verify_lift_m"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not 0.0 <= self.remeasure_min_fitness <= 1.0:
@@ -192,6 +197,12 @@ class Handover(SkillBehaviour):
             return failure
         # the right hand holds the object or nothing: whatever the left arm managed, that decides
         left_note = f"; the left arm stays where it is ({failure.message})" if failure is not None else ""
+        if self._params.verify_lift_m > 0.0:
+            lifted = self._lift_right(cancel, kin, touch)
+            if lifted is not None and cancel.is_set():
+                return lifted
+            if lifted is not None:  # the hold is then checked where the handover left it
+                left_note += f"; not lifted ({lifted.message})"
         failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, self._params.seen_tol_m)
         if failure is not None:
             return Failed(failure.cause, failure.message + left_note, failure.evidence)
@@ -293,6 +304,17 @@ class Handover(SkillBehaviour):
                 return Failed(failure.cause, f"{retreat.message}; then {failure.message}", failure.evidence)
             return failure
         return None
+
+    def _lift_right(self, cancel: threading.Event, kin: Any, allowed: Any) -> Failed | None:
+        """The right hand, holding the object, straight up by ``verify_lift_m`` (its arm and hand checked against
+        the world and the left arm on the way). Returns the move's failure."""
+        ctx = self.context
+        assert ctx is not None
+        T_right = kin.model.fk(actions.measured_q(ctx), kin.model.default_frame("right"))
+        T_up = T_right.copy()
+        T_up[2, 3] += self._params.verify_lift_m
+        return actions.move_linear(ctx, "right", T_up, cancel, "right hand lifts the object", allowed=allowed,
+                                   check_collisions=True)
 
     def _back_off(self, cancel: threading.Event, f_star: np.ndarray, allowed: Any, transit: Any, approached: bool,
                   why: str, evidence: dict[str, Any]) -> Failed:

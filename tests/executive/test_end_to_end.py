@@ -38,6 +38,12 @@ def test_demo_runs_the_regrasp_tree_against_the_stand_in(tmp_path: Path) -> None
     record = Path(result["record"])
     assert (record / "events.jsonl").stat().st_size > 0 and (record / "summary.png").is_file()
     assert list((record / "images").glob("scene_*_rgb.png"))
+    events = [json.loads(line) for line in (record / "events.jsonl").read_text().splitlines()]
+    handed = [e for e in events if e.get("kind") == "status" and e.get("node") == "Handover"
+              and e.get("status") == "SUCCESS"]
+    for done in handed:  # the hold was checked with the object lifted (or the feedback says why it was not)
+        assert "not lifted" in done["feedback"] or any(
+            e.get("kind") == "motion" and e.get("what") == "right hand lifts the object" for e in events), done
 
 
 @pytest.mark.slow
