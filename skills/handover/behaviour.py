@@ -311,8 +311,7 @@ class Handover(SkillBehaviour):
         ctx = self.context
         assert ctx is not None
         T_right = kin.model.fk(actions.measured_q(ctx), kin.model.default_frame("right"))
-        T_up = T_right.copy()
-        T_up[2, 3] += self._params.verify_lift_m
+        T_up = actions.translation((0.0, 0.0, self._params.verify_lift_m)) @ T_right  # left-multiplied: world z
         return actions.move_linear(ctx, "right", T_up, cancel, "right hand lifts the object", allowed=allowed,
                                    check_collisions=True)
 
