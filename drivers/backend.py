@@ -6,7 +6,8 @@ backend need not be thread-safe. Time is robot time; ``step`` advances it.
 
 Optional (duck-typed, not part of the Protocol): ``scene_at_rest() -> bool``; while it returns
 False the server steps as fast as possible even with no trajectory or hand command (e.g. a
-dropped object still rolling), and ``close()``, called when a served process ends.
+dropped object still rolling); ``object_at_rest() -> bool``, which ends the lockstep clock's settle after a
+command early (drivers/clock.py); and ``close()``, called when a served process ends.
 """
 
 from __future__ import annotations

@@ -22,6 +22,7 @@ import zenoh
 
 from drivers import codec
 from drivers.access import Credentials
+from drivers.clock import REALTIME
 from drivers.codec_camera import decode_camera_info, decode_image, decode_transform
 from drivers.errors import (
     ESTOP_PREFIX,
@@ -91,6 +92,7 @@ class RobotClient:
         self._state_lock = threading.Lock()
         self._state: JointStateData | None = None
         self._state_event = threading.Event()
+        self._safety_event = threading.Event()
         self._state_callbacks: list[Callable[[JointStateData], None]] = []
         self._safety: dict[str, Any] = {}
         self._goal_lock = threading.Lock()
@@ -269,6 +271,7 @@ class RobotClient:
     def _on_safety(self, sample: zenoh.Sample) -> None:
         try:
             self._safety = codec.decode_json_object(sample.payload.to_bytes())
+            self._safety_event.set()
         except DecodeError:
             log.warning("malformed safety state dropped")
 
@@ -285,6 +288,25 @@ class RobotClient:
     def safety_state(self) -> dict[str, Any]:
         """The latest safety/state JSON (empty until the first arrives, at least every 0.5 s)."""
         return dict(self._safety)
+
+    def clock(self, timeout_s: float = 2.0) -> str:
+        """The driver's clock (drivers/clock.py) from its safety state; ``realtime`` when it names none
+        (hardware), waiting up to ``timeout_s`` for the first safety state."""
+        self._check_alive()
+        self._safety_event.wait(timeout_s)
+        return str(self._safety.get("clock", REALTIME))
+
+    def _state_at(self, stamp_s: float | None, timeout_s: float = 1.0) -> None:
+        """Wait until the latest joint state is stamped ``stamp_s`` or later (the driver published it before its
+        reply, so it is on its way): a caller reading the state after a reply reads the state of that moment."""
+        if stamp_s is None:
+            return
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            with self._state_lock:
+                if self._state is not None and self._state.stamp_s >= float(stamp_s) - 1e-9:
+                    return
+            time.sleep(0.001)
 
     # --- motion ------------------------------------------------------------------------------
     def send_goal(self, trajectory: TrajectoryData, timeout_s: float = 2.0) -> str:
@@ -323,6 +345,7 @@ class RobotClient:
             with self._goal_lock:
                 if self._goal_id == goal_id:
                     self._goal_id = None
+        self._state_at(obj.get("state_stamp_s"))
         return ExecutionResult(goal_id, str(obj["status"]), str(obj.get("error", "")), str(obj.get("message", "")),
                                float(obj.get("duration_s") or 0.0), obj.get("tracking_error_max"))
 
@@ -375,6 +398,7 @@ class RobotClient:
                 meta = json.loads(sample.attachment.to_bytes())
             except json.JSONDecodeError as e:
                 raise DecodeError(f"hand reply attachment is not JSON: {e}") from e
+        self._state_at(meta.get("state_stamp_s"))
         return HandResult(state, tuple(str(n) for n in meta.get("stalled", ())), bool(meta.get("settled", True)))
 
     # --- camera ------------------------------------------------------------------------------

@@ -69,8 +69,8 @@ class GoalBook:
         return None if self.active_id is None else self._goals.get(self.active_id)
 
     def finish(self, now_s: float, status: str, error: str = "", message: str = "",
-               tracking_error_max: float | None = None) -> Goal | None:
-        """End the active goal, if any, and return it."""
+               tracking_error_max: float | None = None, signal: bool = True) -> Goal | None:
+        """End the active goal, if any, and return it; ``signal=False`` leaves its done event to the caller."""
         goal = self.active
         if goal is None:
             return None
@@ -78,5 +78,6 @@ class GoalBook:
                        tracking_error_max=tracking_error_max)
         self._goals[goal.goal_id] = done
         self.active_id = None
-        self._done[goal.goal_id].set()
+        if signal:
+            self._done[goal.goal_id].set()
         return done

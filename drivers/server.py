@@ -3,9 +3,12 @@
 Its zenoh session is a router on ``tcp/127.0.0.1:<port>`` (another address only when given
 ``listen``); with ``params.credentials_file`` it admits only known users and applies the access
 control of ``config/zenoh/access_control.json5`` (the driver's own session is not filtered).
-One lock guards every backend call. A stepping thread advances the backend: as fast as
-it steps while something moves (a trajectory, a hand command, a scene not at rest), at ``idle_rtf``
-x real time otherwise, so an idle server sleeps. Queryables reply at once (goal, cancel) or from
+One lock guards every backend call. A stepping thread advances the backend by the clock of
+``params.clock`` (drivers/clock.py): under ``fast`` as fast as it steps while something moves (a
+trajectory, a hand command, a scene not at rest) and at ``idle_rtf`` x real time otherwise, so an idle
+server sleeps; under ``realtime`` at 1x throughout; under ``lockstep`` only while the robot has something
+to do and for a bounded settle of the scene after it: the goal's result and the hand's reply wait for the
+settle's end, and then robot time stands still until the next command. Queryables reply at once (goal, cancel) or from
 worker threads (result, hand, capture, sim) so that zenoh's own threads are never blocked.
 """
 
@@ -25,6 +28,7 @@ import zenoh
 
 from drivers import codec
 from drivers.backend import Backend
+from drivers.clock import LOCKSTEP, REALTIME
 from drivers.codec_camera import encode_camera_info, encode_image, encode_transform
 from drivers.errors import ESTOP_PREFIX, DriverError
 from drivers.faults import DriverFaults, Fired
@@ -39,6 +43,8 @@ from skills.errors import InvalidInput
 from skills.kinematics.robot_config import RobotConfig
 
 log = logging.getLogger(__name__)
+SETTLE_STILL_S = 0.1  # lockstep: the scene at rest this long [s, robot time] ends the settle
+LOCKSTEP_IDLE_PERIOD_S = 0.05  # lockstep, nothing to do: the still state is published again this often [s, wall]
 
 
 class DriverServer:
@@ -74,6 +80,11 @@ class DriverServer:
         self._goals = GoalBook()
         self._hands_pending: dict[str, float] = {}  # side -> robot time it gives up
         self._hand_done: dict[str, threading.Event] = {}
+        self._lockstep = self.params.clock == LOCKSTEP
+        self._deferred: list[threading.Event] = []  # lockstep: replies released when the settle ends
+        self._settle_until: float | None = None
+        self._still_s = 0.0
+        self._last_pub_s = -1.0
         self._estop = False
         self._estop_stamp_s: float | None = None
         self._executives = 0
@@ -162,14 +173,39 @@ class DriverServer:
     def _busy(self) -> bool:
         if self._goals.active is not None or self._hands_pending:
             return True
+        if self._lockstep:
+            return bool(self._deferred)
         at_rest = getattr(self.backend, "scene_at_rest", None)
         return bool(callable(at_rest) and not at_rest())
+
+    def _rtf(self, busy: bool) -> float | None:
+        """Real-time factor of the stepping (None: flat out)."""
+        if self.params.clock == REALTIME:
+            return 1.0
+        return self.params.busy_rtf if busy else self.params.idle_rtf
+
+    def _release(self) -> None:
+        """Lockstep: a new command arrived or the settle ended; send what waited for it (caller holds the lock)."""
+        for done in self._deferred:
+            done.set()
+        self._deferred.clear()
+        self._settle_until, self._still_s = None, 0.0
+
+    def _settle(self, now: float, h: float) -> bool:
+        """Lockstep, nothing active: has the scene rested ``SETTLE_STILL_S`` or the settle's bound passed?"""
+        if self._settle_until is None:
+            self._settle_until, self._still_s = now + self.params.settle_max_s, 0.0
+        at_rest = getattr(self.backend, "object_at_rest", None)
+        still = not callable(at_rest) or bool(at_rest())
+        self._still_s = self._still_s + h if still else 0.0
+        return self._still_s >= SETTLE_STILL_S or now >= self._settle_until - 1e-9
 
     def _hold(self, error: str, message: str) -> None:
         """Hold position now and abort the active goal with ``error`` (caller holds the lock)."""
         self.backend.hold()
         self._hold_reason = error
         self._goals.finish(self.backend.time_s(), ABORTED, error, message)
+        self._release()
 
     # --- stepping ----------------------------------------------------------------------------
     def _step_loop(self) -> None:
@@ -177,6 +213,8 @@ class DriverServer:
         next_pub = self.backend.time_s()
         wall0, robot0, was_busy = time.perf_counter(), 0.0, None
         while not self._stop.is_set():
+            if self._lockstep and self._idle_lockstep():
+                continue
             with self._lock:
                 busy = self._busy()
                 if busy != was_busy:
@@ -185,7 +223,15 @@ class DriverServer:
                     self.backend.step(p.dt_s if busy else max(p.dt_s, p.idle_dt_s))
                     now = self.backend.time_s()
                     self._after_step(now)
-                    js = self.backend.joint_state() if now >= next_pub else None
+                    settled = (self._lockstep and self._deferred and self._goals.active is None
+                               and not self._hands_pending and self._settle(now, p.dt_s))
+                    js = self.backend.joint_state() if (now >= next_pub or settled) else None
+                    if js is not None:
+                        self._last_pub_s = js.stamp_s
+                        # published before the replies that waited for the settle, so they find it
+                        self._pub_joints.put(codec.encode_joint_state(js))
+                    if settled:
+                        self._release()
                 except Exception:
                     log.exception("backend step failed; holding")
                     self._hold("backend", "backend step raised")
@@ -194,8 +240,7 @@ class DriverServer:
             if js is not None:
                 # a fixed schedule in robot time (steps need not divide the period), no bursts after a lag
                 next_pub = max(next_pub + p.state_period_s, now - 0.5 * p.state_period_s)
-                self._pub_joints.put(codec.encode_joint_state(js))
-            rtf = p.busy_rtf if busy else p.idle_rtf
+            rtf = self._rtf(busy)
             if rtf is not None:
                 lag = wall0 + (now - robot0) / rtf - time.perf_counter()
                 if lag > 0 and self._wake.wait(lag):
@@ -203,6 +248,19 @@ class DriverServer:
                     wall0, robot0, was_busy = time.perf_counter(), now, None
             else:  # flat out, but hand the GIL over every step and the lock to a waiting handler
                 time.sleep(1e-4 if self._contending else 0.0)
+
+    def _idle_lockstep(self) -> bool:
+        """Lockstep with nothing to do: robot time stands still until a command wakes the loop."""
+        with self._lock:
+            if self._busy():
+                return False
+            # the state of the still robot again (a client that connects now gets it), with the same stamp
+            js = self.backend.joint_state()
+            self._last_pub_s = js.stamp_s
+            self._pub_joints.put(codec.encode_joint_state(js))
+        self._wake.wait(LOCKSTEP_IDLE_PERIOD_S)
+        self._wake.clear()
+        return True
 
     def _after_step(self, now: float) -> None:
         if self._goal_faults:
@@ -212,19 +270,30 @@ class DriverServer:
             if self.backend.trajectory_done():
                 err = self.backend.tracking_error()
                 worst = max(err.values(), default=0.0)
+                defer = not self._lockstep
                 if worst <= self.params.tracking_tol:
-                    self._goals.finish(now, SUCCEEDED, tracking_error_max=worst)
+                    self._goals.finish(now, SUCCEEDED, tracking_error_max=worst, signal=defer)
                 else:
                     joint = max(err, key=lambda n: err[n])
                     self._goals.finish(now, ABORTED, "tracking",
-                                       f"{joint} ended {worst:.3g} rad from its goal", worst)
+                                       f"{joint} ended {worst:.3g} rad from its goal", worst, signal=defer)
+                if self._lockstep:
+                    self._defer(self._goals.done_event(goal.goal_id))
             elif now > goal.deadline_s:
                 self._hold("deadline", f"goal still running {self.params.deadline_margin_s} s after "
                            f"its {goal.duration_s:.3g} s duration; holding")
         for side, t_end in list(self._hands_pending.items()):
             if self.backend.hand_settled(side) is not None or now > t_end:
                 del self._hands_pending[side]
-                self._hand_done[side].set()
+                if self._lockstep:
+                    self._defer(self._hand_done[side])
+                else:
+                    self._hand_done[side].set()
+
+    def _defer(self, done: threading.Event | None) -> None:
+        if done is not None:
+            self._deferred.append(done)
+            self._settle_until = None  # the settle starts anew after the last one
 
     # --- zenoh plumbing ----------------------------------------------------------------------
     def _queryable(self, key: str, handler: Callable[[zenoh.Query], None]) -> None:
@@ -261,6 +330,7 @@ class DriverServer:
             if not check.ok or check.trajectory is None:
                 return _reply_err(query, f"goal rejected: {check.reason}")
             now = self.backend.time_s()
+            self._release()
             if self._goals.active is not None:
                 self._goals.finish(now, ABORTED, "preempted", "replaced by a newer goal")
             goal = self._start(check.trajectory, now)
@@ -304,6 +374,7 @@ class DriverServer:
             reply = (goal.as_json() if goal is not None else
                      {"goal_id": goal_id, "status": ABORTED, "error": "unknown_goal",
                       "message": f"no goal {goal_id!r} on this driver"})
+            reply["state_stamp_s"] = self._last_pub_s
         fired = self.faults.fire("result") if self.faults is not None else []
         garbage = [f.garbage() for f in fired if f.name == "malformed_reply"]
         query.reply(query.key_expr, garbage[0] if garbage else codec.encode_json(reply))
@@ -327,6 +398,7 @@ class DriverServer:
         with self._locked():
             if self._estop:
                 return _reply_err(query, f"{ESTOP_PREFIX}: hand command refused until safety/reset")
+            self._release()
             self.backend.command_hand(side, dict(zip(cmd.names, map(float, cmd.position), strict=True)),
                                       dict(zip(cmd.names, map(float, cmd.effort), strict=True)))
             done = self._hand_done[side] = threading.Event()
@@ -344,6 +416,7 @@ class DriverServer:
                 meta = {"settled": False, "stalled": []}
             else:
                 js, meta = result.state, {"settled": result.settled, "stalled": list(result.stalled)}
+            meta["state_stamp_s"] = self._last_pub_s
         query.reply(query.key_expr, garbage or codec.encode_joint_state(js), attachment=json.dumps(meta).encode())
         query.drop()
 
@@ -409,6 +482,7 @@ class DriverServer:
             active = self._goals.active
             return {"estop": self._estop, "estop_stamp_s": self._estop_stamp_s, "holding": self._hold_reason,
                     "executive_alive": self._executives > 0, "time_s": self.backend.time_s(),
+                    "clock": self.params.clock,
                     "active_goal": None if active is None else active.goal_id}
 
     def _publish_safety(self) -> None:

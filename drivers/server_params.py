@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from drivers.clock import FAST, check_clock
 from drivers.safety import SafetyParams
 
 
@@ -24,6 +25,13 @@ class ServerParams:
     safety_period_s: wall period of the safety/state heartbeat [s].
     shm: send images through zenoh shared memory (falls back to plain bytes when unavailable).
     shm_pool_bytes: size of the shared-memory pool [bytes].
+    clock: ``lockstep``, ``realtime`` or ``fast`` (drivers/clock.py). ``lockstep`` steps only while the robot
+        has something to do and then for a bounded settle (``settle_max_s``), flat out (or at ``busy_rtf``), and
+        holds robot time still otherwise; ``realtime`` steps at 1x wall clock throughout (``busy_rtf`` and
+        ``idle_rtf`` are 1); ``fast`` steps at ``busy_rtf`` while something moves and at ``idle_rtf`` otherwise.
+    settle_max_s: under ``lockstep``, robot time the scene is stepped after the last trajectory or hand command
+        ended, until the backend's ``scene_at_rest()`` (when it has one) or this bound [s]; the goal's result and
+        the hand's reply are sent once it is over.
     credentials_file: a ``user:password`` dictionary (drivers/access.py); set, the router admits only
         those users and applies ``config/zenoh/access_control.json5``; None = open router (default).
     """
@@ -41,6 +49,8 @@ class ServerParams:
     shm_pool_bytes: int = 48 * 1024 * 1024
     safety: SafetyParams = field(default_factory=SafetyParams)
     credentials_file: str | None = None
+    clock: str = FAST
+    settle_max_s: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("dt_s", "idle_dt_s", "state_period_s", "idle_rtf", "deadline_margin_s", "hand_timeout_s",
@@ -50,5 +60,11 @@ class ServerParams:
                 raise ValueError(f"ServerParams.{name} must be finite and > 0, got {v}")
         if self.busy_rtf is not None and not (math.isfinite(self.busy_rtf) and self.busy_rtf > 0.0):
             raise ValueError(f"ServerParams.busy_rtf must be None or > 0, got {self.busy_rtf}")
+        try:
+            check_clock(self.clock)
+        except ValueError as e:
+            raise ValueError(f"ServerParams.clock: {e}") from None
+        if not (math.isfinite(self.settle_max_s) and self.settle_max_s >= 0.0):
+            raise ValueError(f"ServerParams.settle_max_s must be finite and >= 0, got {self.settle_max_s}")
         if self.shm_pool_bytes < 1 << 20:
             raise ValueError(f"ServerParams.shm_pool_bytes must be >= 1 MiB, got {self.shm_pool_bytes}")

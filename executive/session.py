@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
+from drivers.clock import LOCKSTEP, REALTIME
 from executive.blackboard import keys
 from executive.blackboard.context import SkillContext
 from executive.blackboard.failures import FailureRecord, jsonable
@@ -106,11 +107,15 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
         progress.finish(result)
         return result
     pool = ThreadPoolExecutor(max_workers=tree_cfg.workers, thread_name_prefix="skill")
+    clock = REALTIME
     try:
         client.declare_executive_alive()
+        clock = client.clock()
+        if recorder is not None:
+            recorder.event("clock", clock=clock)
         context = SkillContext(client=client, pool=pool, robot=robot, category=category, tree=tree_cfg,
                                rng=np.random.default_rng(options.seed), injector=options.injector,
-                               recorder=recorder)
+                               recorder=recorder, deterministic=clock == LOCKSTEP)
         root = create_regrasp_tree(tree_cfg, leaves=options.extra.get("leaves"))
         hooks = [progress.on_tick]
         if recorder is not None:
@@ -144,7 +149,7 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
         pool.shutdown(wait=client.driver_alive, cancel_futures=True)
         client.close()  # opened above: release the executive token and the session
 
-    metrics: dict[str, Any] = {"wall_s": round(time.perf_counter() - t0, 3), "ticks": outcome.ticks,
+    metrics: dict[str, Any] = {"wall_s": round(time.perf_counter() - t0, 3), "clock": clock, "ticks": outcome.ticks,
                                "coverage": outcome.coverage,
                                "failures": [f.to_json() for f in outcome.failures]}
     if options.injector is not None:

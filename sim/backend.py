@@ -49,11 +49,8 @@ class SimBackend:
         params = world_params if world_params is not None else WorldParams(gui=gui)
         self.world = SimWorld(robot_config, params)
         self.config = self.world.config
-        self.robot = self.world.robot
         self.camera = HeadCamera(self.world.client, self.config.camera)
-        supportive = HandParams(release_lag_rad=SUPPORTIVE_RELEASE_LAG_RAD)
-        self.hands = {"left": HandController(self.robot, "left", supportive),
-                      "right": HandController(self.robot, "right")}
+        self._attach_robot()
         self.rng = np.random.default_rng(seed)
         self.object: SimObject | None = None
         self._traj: TrajectoryData | None = None
@@ -67,6 +64,12 @@ class SimBackend:
             from sim.trace import GroundTruthTrace
 
             self.trace = GroundTruthTrace(self, debug_trace, images=debug_trace_images)
+
+    def _attach_robot(self) -> None:
+        self.robot = self.world.robot
+        supportive = HandParams(release_lag_rad=SUPPORTIVE_RELEASE_LAG_RAD)
+        self.hands = {"left": HandController(self.robot, "left", supportive),
+                      "right": HandController(self.robot, "right")}
 
     # ---- protocol: robot ------------------------------------------------------------------
     def joint_names(self) -> tuple[str, ...]:
@@ -188,6 +191,15 @@ class SimBackend:
             pb.removeBody(self.object.body, physicsClientId=self.world.client)
             self.object = None
 
+    def object_at_rest(self) -> bool:
+        """The object (if any) moves slower than 5 mm/s and 0.05 rad/s (the lockstep clock's settle asks)."""
+        import pybullet as pb
+
+        if self.object is None:
+            return True
+        v, w = pb.getBaseVelocity(self.object.body, physicsClientId=self.world.client)
+        return bool(np.linalg.norm(v) < SETTLE_SPEED_MPS and np.linalg.norm(w) < 0.05)
+
     def settle(self, max_s: float = SETTLE_MAX_S) -> float:
         """Step until the object rests (speed below 5 mm/s for 0.2 s) or ``max_s``; returns seconds."""
         import pybullet as pb
@@ -210,8 +222,10 @@ class SimBackend:
             raise InvalidInput(f"instance {scene.instance_dir} is a {inst.category}, not a {scene.category}")
         self._traj = None
         self._disturbance = None
-        for hand in self.hands.values():
-            hand.reset()
+        self._carry_s = 0.0
+        self.object = None  # gone with the world's rebuild
+        self.world.rebuild()
+        self._attach_robot()
         self.robot.reset(self.config.home)
         rng = np.random.default_rng(scene.seed)
         self.rng = np.random.default_rng([scene.seed, 1])

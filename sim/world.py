@@ -43,6 +43,10 @@ class SimWorld:
         self.config = robot_config if robot_config is not None else load_robot_config()
         self.params = params if params is not None else WorldParams()
         self.client = pb.connect(pb.GUI if self.params.gui else pb.DIRECT)
+        self.steps = 0
+        self._build()
+
+    def _build(self) -> None:
         pb.setGravity(0.0, 0.0, -GRAVITY_MPS2, physicsClientId=self.client)
         pb.setPhysicsEngineParameter(fixedTimeStep=self.params.timestep_s,
                                      numSolverIterations=self.params.solver_iterations,
@@ -50,7 +54,13 @@ class SimWorld:
         self.table_id = self._make_table()
         self.floor_id = self._make_floor()
         self.robot = SimRobot(self.client, self.config)
-        self.steps = 0
+
+    def rebuild(self) -> None:
+        """Empty the physics world and build the table and the robot anew, as in a fresh client: nothing of
+        the earlier scenes (contact caches, body order) is left to change how the next one moves. Robot time
+        goes on from where it was."""
+        pb.resetSimulation(physicsClientId=self.client)
+        self._build()
 
     def _make_table(self) -> int:
         table = self.config.table

@@ -33,6 +33,8 @@ class SkillContext:
         rng: the run's seeded generator (DESIGN.md §3).
         injector: fault injection hooks, or None.
         recorder: run record writer (images, events), or None.
+        deterministic: the driver runs the lockstep clock (``drivers.clock``): every anytime search stops on
+            its budget of evaluations or iterations, never on seconds, so the same seed gives the same run.
     """
 
     client: Any
@@ -43,3 +45,4 @@ class SkillContext:
     rng: np.random.Generator
     injector: SkillFaults | None = None
     recorder: Any = None
+    deterministic: bool = False

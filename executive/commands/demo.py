@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from executive.commands.run import add_run_arguments, check_common, finish, make_injector
-from executive.commands.sim import DEFAULT_INSTANCE
+from executive.commands.sim import DEFAULT_INSTANCE, add_clock_argument, stand_in_clock
 from skills.errors import InvalidInput
 
 NAME = "demo"
@@ -24,6 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="instance folder or held-out test instance name (default: white / light_green)")
     parser.add_argument("--yaw", type=float, default=0.0, help="yaw of the lying object [deg] (default 0)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet window")
+    add_clock_argument(parser)
     parser.add_argument("--debug-trace", default=None, metavar="FILE",
                         help="debugging only: the stand-in writes its ground truth (object pose, contacts) as JSONL")
     parser.add_argument("--debug-trace-images", action="store_true",
@@ -83,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
     injector = make_injector(args)
     port = free_port()
     sim_faults = injector.sim_args() if injector is not None else []
+    sim_faults += ["--clock", stand_in_clock(args)]
     if args.debug_trace:
         sim_faults += ["--debug-trace", str(Path(args.debug_trace).resolve())]
         if args.debug_trace_images:

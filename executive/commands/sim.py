@@ -37,6 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--listen", default=None, metavar="ENDPOINT",
                         help="listen here instead of loopback, e.g. tcp/0.0.0.0:7447 (reachable from other hosts)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet window (steps at real time)")
+    add_clock_argument(parser)
     parser.add_argument("--rtf", type=float, default=None,
                         help="real-time factor while something moves (default: as fast as possible; 1 with --gui)")
     parser.add_argument("--no-shm", action="store_true", help="send images as plain bytes, not shared memory")
@@ -50,6 +51,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="admit only known users and apply config/zenoh/access_control.json5")
     parser.add_argument("--credentials", default=None, metavar="FILE",
                         help="with --secure: the lab's user:password file (default: fresh passwords under runs/)")
+
+
+def add_clock_argument(parser: argparse.ArgumentParser) -> None:
+    """``--clock`` of the stand-in (drivers/clock.py), shared by ``sim`` and ``demo``."""
+    from drivers.clock import CLOCKS
+
+    parser.add_argument("--clock", choices=CLOCKS, default=None,
+                        help="lockstep: robot time advances only while the robot has something to do (the same "
+                             "seed gives the same run; the default); realtime: 1x wall clock, as hardware (the "
+                             "default with --gui); fast: flat out while something moves, 1x otherwise")
+
+
+def stand_in_clock(args: argparse.Namespace) -> str:
+    """The clock the stand-in runs: ``--clock``, else realtime with a window and lockstep without."""
+    from drivers.clock import LOCKSTEP, REALTIME
+
+    return str(args.clock) if args.clock else (REALTIME if args.gui else LOCKSTEP)
 
 
 def secure_credentials(args: argparse.Namespace) -> str | None:
@@ -95,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
     from sim.world import TIMESTEP_S  # one driver step = one physics substep
 
     try:
-        params = ServerParams(dt_s=TIMESTEP_S, busy_rtf=rtf, shm=not args.no_shm, credentials_file=credentials_file)
+        params = ServerParams(dt_s=TIMESTEP_S, busy_rtf=rtf, shm=not args.no_shm, credentials_file=credentials_file,
+                              clock=stand_in_clock(args))
     except ValueError as e:
         raise InvalidInput(str(e)) from e
     scene = {"category": args.category, "instance": args.instance or DEFAULT_INSTANCE[args.category],
@@ -106,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
                      port=args.port, listen=listen, params=params, scene=scene, faults=driver_faults(args.inject),
                      fault_seed=int(args.seed))
     sys.stderr.write(f"regrasp sim: loading {scene['category']} {scene['instance']!r} "
-                     f"(yaw {scene['yaw_deg']:g} deg, seed {scene['seed']})\n")
+                     f"(yaw {scene['yaw_deg']:g} deg, seed {scene['seed']}, {params.clock} clock)\n")
     def announce() -> None:
         sys.stderr.write(f"regrasp sim: serving on {listen}\n")
         sys.stderr.flush()
