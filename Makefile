@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml
 	$(PIP) install -q --upgrade pip
 	@# CPU torch first so the range in pyproject is satisfied without pulling CUDA builds
 	$(PIP) install -q torch==2.13.0
-	$(PIP) install -q -e '.[test,bench]'
+	$(PIP) install -q -e '.[test,bench,cluster]'
 	@touch $(STAMP)
 
 demo: install

@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from drivers.clock import LOCKSTEP
 from executive.blackboard import actions, keys
 from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from executive.faults import REGISTRY, FaultInjector
@@ -213,14 +214,18 @@ def default_setup(fault: str) -> str:
 
 
 def run_trial(spec: str | None, seed: int, setup: str | None = None, deadline_s: float = 240.0,
-              category: str = "spray_bottle", instance: str = "white", yaw_deg: float = 0.0) -> TrialResult:
+              category: str = "spray_bottle", instance: str = "white", yaw_deg: float = 0.0,
+              clock: str = LOCKSTEP) -> TrialResult:
     """Run the tree once against a fresh driver process with the fault ``spec`` (None: no fault).
+
+    Runs on the calling process's main thread (py_trees' setup and the deadline's watchdog need it).
 
     Args:
         spec: ``NAME[@stage][:probability]``.
         seed: the run's seed: tree, skills, driver faults and scene.
         setup: ``kinematic`` or ``stand-in`` (default: :func:`default_setup`).
         deadline_s: a run not ended by then [s, wall] is ``unhandled`` (hang).
+        clock: the driver's clock (drivers/clock.py; default lockstep).
     """
     from drivers.faults import read_log
     from drivers.serve import KINEMATIC as KINEMATIC_BACKEND
@@ -241,13 +246,13 @@ def run_trial(spec: str | None, seed: int, setup: str | None = None, deadline_s:
         log_path = str(Path(tmp) / "faults.jsonl")
         port = free_port()
         if setup == KINEMATIC:
-            serve = ServeSpec(backend=KINEMATIC_BACKEND, port=port, faults=tuple(injector.driver_specs()),
-                              fault_seed=seed, fault_log=log_path)
+            serve = ServeSpec(backend=KINEMATIC_BACKEND, port=port, params=ServerParams(clock=clock),
+                              faults=tuple(injector.driver_specs()), fault_seed=seed, fault_log=log_path)
         else:
             from sim.world import TIMESTEP_S
 
             serve = ServeSpec(backend="sim.backend:SimBackend", backend_kwargs={"seed": seed}, port=port,
-                              params=ServerParams(dt_s=TIMESTEP_S),
+                              params=ServerParams(dt_s=TIMESTEP_S, clock=clock),
                               scene={"category": category, "instance": instance, "yaw_deg": yaw_deg, "seed": seed},
                               faults=tuple(injector.driver_specs()), fault_seed=seed, fault_log=log_path)
         tree_cfg = dataclasses.replace(load_tree_config(), timeout_s=deadline_s - 15.0)

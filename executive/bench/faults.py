@@ -7,8 +7,14 @@ cause, ``unhandled`` (``internal_error``, a hang past the deadline, or an except
 ``stand-in`` setup; the JSON's ``setup`` field says exactly what runs real in each. The coverage table
 counts how often each retry and fallback branch of ``trees/regrasp.py`` ran, summed over the trials.
 
+Every trial (a :class:`FaultTrial` spec: fault, seed, clock, deadline) starts its own driver on its own
+loopback port with ``--clock`` (default lockstep), so ``--workers N`` (N spawned processes) and ``--ray
+ADDRESS`` (Ray actors) run the same trials as a serial run (executive/parallel.py); the trials are
+gathered in the order fault x seed whatever order they ended in.
+
 JSON: ``{setup, seeds, faults: {<fault>: {where, setup, trials, recovered, clean_failure, unhandled,
-not_fired, causes, coverage}}, unhandled_total, coverage: {<branch>: count}, branches_not_covered, trials}``.
+not_fired, causes, coverage}}, unhandled_total, coverage: {<branch>: count}, branches_not_covered, trials,
+clock, workers, ray, wall_s}`` (``workers``: processes or Ray actors that ran; ``wall_s``: the whole run [s]).
 Exit 0 when nothing was unhandled and every branch ran at least once, else 1.
 """
 
@@ -16,11 +22,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from drivers.clock import LOCKSTEP
+from executive.parallel import add_pool_arguments
 from skills.errors import InvalidInput
 
 HELP = "every injectable fault x seeds: recovered / clean failure (typed cause) / unhandled, and branch coverage"
@@ -32,6 +42,41 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--faults", nargs="+", default=None, metavar="NAME", help="only these faults (default all)")
     parser.add_argument("--deadline-s", type=float, default=240.0,
                         help="a trial not ended by then is unhandled (hang) [s] (default 240)")
+    add_pool_arguments(parser)
+
+
+@dataclass(frozen=True)
+class FaultTrial:
+    """One trial: the fault (``NAME[@stage][:probability]``), the seed, the driver's clock, the deadline [s]."""
+
+    fault: str
+    seed: int
+    clock: str = LOCKSTEP
+    deadline_s: float = 240.0
+
+
+def fault_trials(names: list[str], seeds: list[int], clock: str = LOCKSTEP,
+                 deadline_s: float = 240.0) -> list[FaultTrial]:
+    """Every trial in the report's order: fault, then seed."""
+    return [FaultTrial(name, seed, clock, deadline_s) for name in names for seed in seeds]
+
+
+class FaultWorker:
+    """Runs fault trials; each starts and stops its own driver (executive/fault_trial.py)."""
+
+    def run(self, spec: FaultTrial) -> Any:
+        from executive.fault_trial import run_trial
+
+        return run_trial(spec.fault, spec.seed, deadline_s=spec.deadline_s, clock=spec.clock)
+
+    def close(self) -> None:
+        pass
+
+
+def trial_line(trial: Any) -> str:
+    """One trial's line for the terminal (trial: executive.fault_trial.TrialResult)."""
+    return (f"{trial.fault:26s} seed {trial.seed}: {trial.verdict}{f' ({trial.cause})' if trial.cause else ''} "
+            f"{trial.coverage or ''} {trial.wall_s:.1f} s")
 
 
 def tree_branches() -> dict[str, tuple[str, ...]]:
@@ -110,28 +155,33 @@ def markdown(out: dict[str, Any]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from executive.fault_trial import run_trial
     from executive.faults import FAULTS
+    from executive.parallel import PoolError, TrialBar, check_ray, check_workers, run_trials
 
     if args.seeds < 1:
         raise InvalidInput(f"--seeds must be >= 1, got {args.seeds}")
     if not args.deadline_s > 30.0:
         raise InvalidInput(f"--deadline-s must be > 30 s, got {args.deadline_s}")
+    check_workers(args.workers)
+    check_ray(args.ray)
     names = list(args.faults or FAULTS)
     unknown = [n for n in names if n not in FAULTS]
     if unknown:
         raise InvalidInput(f"unknown fault(s) {', '.join(unknown)}; valid faults: {', '.join(FAULTS)}")
     seed0 = int(getattr(args, "seed", 0) or 0)
     seeds = [seed0 + i for i in range(args.seeds)]
+    specs = fault_trials(names, seeds, args.clock, args.deadline_s)
     t0 = time.perf_counter()
-    trials = []
-    for name in names:
-        for seed in seeds:
-            trial = run_trial(name, seed, deadline_s=args.deadline_s)
-            trials.append(trial)
-            print(f"{name:26s} seed {seed}: {trial.verdict}{f' ({trial.cause})' if trial.cause else ''} "
-                  f"{trial.coverage or ''} {trial.wall_s:.1f} s", flush=True)
-    out = {"seeds": seeds, **summarize(trials, tree_branches()), "wall_s": round(time.perf_counter() - t0, 1)}
+    try:
+        with TrialBar(len(specs), "recovered", quiet=args.quiet) as bar:
+            pool = run_trials(FaultWorker, specs, args.workers, args.ray,
+                              on_result=lambda i, spec, trial: bar.advance(trial_line(trial),
+                                                                          trial.verdict == "recovered"))
+    except PoolError as e:
+        sys.stderr.write(f"regrasp bench faults: {e}\n")
+        return 1
+    out = {"seeds": seeds, **summarize(pool.results, tree_branches()), "clock": args.clock, "workers": pool.workers,
+           "ray": args.ray, "wall_s": round(time.perf_counter() - t0, 1)}
     if getattr(args, "json", None):
         Path(args.json).write_text(json.dumps(out, indent=1))
     if args.markdown:
