@@ -44,6 +44,7 @@ from skills.kinematics.robot_config import RobotConfig
 
 log = logging.getLogger(__name__)
 SETTLE_STILL_S = 0.1  # lockstep: the scene at rest this long [s, robot time] ends the settle
+QUANTUM_DIGITS = 9  # lockstep: goals and hand targets are rounded to 1e-9 (rad, s)
 LOCKSTEP_IDLE_PERIOD_S = 0.05  # lockstep, nothing to do: the still state is published again this often [s, wall]
 
 
@@ -333,7 +334,7 @@ class DriverServer:
             self._release()
             if self._goals.active is not None:
                 self._goals.finish(now, ABORTED, "preempted", "replaced by a newer goal")
-            goal = self._start(check.trajectory, now)
+            goal = self._start(quantized(check.trajectory) if self._lockstep else check.trajectory, now)
             garbage = self._arm_goal_faults(goal, traj.joint_names) if self.faults is not None else None
         self._wake.set()  # the stepper runs flat out from now on
         query.reply(query.key_expr, garbage or codec.encode_json({"goal_id": goal.goal_id, "start_s": goal.start_s,
@@ -371,9 +372,9 @@ class DriverServer:
             pass
         with self._locked():
             goal = self._goals.get(goal_id)
-            reply = (goal.as_json() if goal is not None else
-                     {"goal_id": goal_id, "status": ABORTED, "error": "unknown_goal",
-                      "message": f"no goal {goal_id!r} on this driver"})
+            reply: dict[str, Any] = (goal.as_json() if goal is not None else
+                                     {"goal_id": goal_id, "status": ABORTED, "error": "unknown_goal",
+                                      "message": f"no goal {goal_id!r} on this driver"})
             reply["state_stamp_s"] = self._last_pub_s
         fired = self.faults.fire("result") if self.faults is not None else []
         garbage = [f.garbage() for f in fired if f.name == "malformed_reply"]
@@ -399,7 +400,8 @@ class DriverServer:
             if self._estop:
                 return _reply_err(query, f"{ESTOP_PREFIX}: hand command refused until safety/reset")
             self._release()
-            self.backend.command_hand(side, dict(zip(cmd.names, map(float, cmd.position), strict=True)),
+            targets = np.round(cmd.position, QUANTUM_DIGITS) if self._lockstep else cmd.position
+            self.backend.command_hand(side, dict(zip(cmd.names, map(float, targets), strict=True)),
                                       dict(zip(cmd.names, map(float, cmd.effort), strict=True)))
             done = self._hand_done[side] = threading.Event()
             self._hands_pending[side] = self.backend.time_s() + self.params.hand_timeout_s
@@ -598,6 +600,17 @@ class _Contend:
 
     def __exit__(self, *exc: object) -> None:
         self._s._lock.release()
+
+
+def quantized(traj: TrajectoryData) -> TrajectoryData:
+    """``traj`` with times, positions and velocities rounded to ``QUANTUM_DIGITS`` decimals (lockstep): the last
+    bits of a computation (a reduction's order) then cannot steer the physics apart in two runs of one seed."""
+    def q(a: np.ndarray | None) -> np.ndarray | None:
+        return None if a is None else np.round(np.asarray(a, dtype=float), QUANTUM_DIGITS)
+
+    out = q(traj.times_s), q(traj.positions), q(traj.velocities), q(traj.accelerations)
+    assert out[0] is not None and out[1] is not None
+    return TrajectoryData(traj.joint_names, out[0], out[1], out[2], out[3])
 
 
 def _payload(query: zenoh.Query) -> bytes:

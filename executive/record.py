@@ -98,3 +98,21 @@ class RunRecorder:
     def close(self) -> None:
         with self._lock:
             self._events.close()
+
+
+WALL_TIME_KEYS = frozenset({"t", "seconds", "wall_s"})  # compute time: differs between runs of one seed
+
+
+def without_wall_times(value: Any) -> Any:
+    """``value`` (JSON data) without its compute times: the keys ``t``, ``seconds`` and ``wall_s`` at any depth."""
+    if isinstance(value, dict):
+        return {k: without_wall_times(v) for k, v in value.items() if k not in WALL_TIME_KEYS}
+    if isinstance(value, list):
+        return [without_wall_times(v) for v in value]
+    return value
+
+
+def run_events(path: str | Path) -> list[dict[str, Any]]:
+    """The events of ``events.jsonl`` without their compute times (:func:`without_wall_times`): under the
+    lockstep clock two runs of one seed give equal lists (robot times such as ``robot_t`` stay)."""
+    return [without_wall_times(json.loads(line)) for line in Path(path).read_text().splitlines() if line.strip()]

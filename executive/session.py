@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
-from drivers.clock import LOCKSTEP, REALTIME
+from drivers.clock import LOCKSTEP
 from executive.blackboard import keys
 from executive.blackboard.context import SkillContext
 from executive.blackboard.failures import FailureRecord, jsonable
@@ -84,6 +84,14 @@ def run_result(status: Status, failure: FailureRecord | None, stages: dict[str, 
     })
 
 
+def single_threaded_numerics() -> None:
+    """open3d's parallel loops (ICP, clustering) sum in whatever order their threads finish: one thread makes
+    a cloud give the same pose each run (the lockstep clock's promise)."""
+    import open3d as o3d
+
+    o3d.utility.set_max_threads(1)
+
+
 def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str, Any]:
     """Connect to the driver, run the task tree to its end, and return the run result dict."""
     from drivers.client import RobotClient
@@ -101,16 +109,19 @@ def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str,
     client = RobotClient(robot, connect=options.connect, wait_driver_s=5.0, credentials=options.credentials)
     try:
         client.open()
+        clock = client.clock()
     except DriverError as e:
+        client.close()
         record = FailureRecord("driver_lost", "connect", 1, str(e))
         result = run_result(Status.FAILURE, record, {}, {}, None, {"wall_s": round(time.perf_counter() - t0, 3)})
         progress.finish(result)
         return result
-    pool = ThreadPoolExecutor(max_workers=tree_cfg.workers, thread_name_prefix="skill")
-    clock = REALTIME
+    if clock == LOCKSTEP:
+        single_threaded_numerics()
+    # lockstep: one worker thread, so every job meets the same per-thread models (obstacles, held object) each run
+    pool = ThreadPoolExecutor(max_workers=1 if clock == LOCKSTEP else tree_cfg.workers, thread_name_prefix="skill")
     try:
         client.declare_executive_alive()
-        clock = client.clock()
         if recorder is not None:
             recorder.event("clock", clock=clock)
         context = SkillContext(client=client, pool=pool, robot=robot, category=category, tree=tree_cfg,

@@ -8,6 +8,8 @@ import numpy as np
 
 from skills.perceive.params import PerceiveParams
 
+PLANE_STREAM = 7  # the RANSAC draws' stream of ``params.seed`` (its model sampling uses the seed alone)
+
 
 @dataclass(frozen=True)
 class TablePlane:
@@ -37,26 +39,21 @@ def fit_table_plane(points: np.ndarray, params: PerceiveParams) -> TablePlane | 
     """The support plane: RANSAC planes are peeled off one by one (at most ``max_planes``);
     among the horizontal ones, the highest that has at least a quarter of the largest one's
     inliers wins (the table, not the floor beyond it). None when no horizontal plane is found.
+    The RANSAC draws come from ``params.seed``, so one cloud always gives one plane.
     """
-    import open3d as o3d
-
     remaining = np.asarray(points, dtype=float)
     horizontal: list[TablePlane] = []
     cos_tilt = np.cos(np.radians(params.plane_max_tilt_deg))
+    rng = np.random.default_rng([params.seed, PLANE_STREAM])
     for _ in range(params.max_planes):
         if len(remaining) < max(params.plane_min_points, 3):
             break
-        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(remaining))
-        model, inliers = pcd.segment_plane(distance_threshold=params.plane_distance_m, ransac_n=3,
-                                           num_iterations=params.plane_iterations,
-                                           probability=0.99999999)
-        inlier_index = np.asarray(inliers, dtype=np.int64)
+        found = ransac_plane(remaining, params.plane_distance_m, params.plane_iterations, rng)
+        if found is None:
+            break
+        plane, inlier_index = found
         if len(inlier_index) < params.plane_min_points:
             break
-        plane = np.asarray(model, dtype=float)
-        plane /= np.linalg.norm(plane[:3])
-        if plane[2] < 0:
-            plane = -plane
         if plane[2] >= cos_tilt:
             xy = remaining[inlier_index, :2]
             horizontal.append(TablePlane(plane=plane, xy_min=xy.min(axis=0), xy_max=xy.max(axis=0),
@@ -69,6 +66,42 @@ def fit_table_plane(points: np.ndarray, params: PerceiveParams) -> TablePlane | 
     largest = max(p.n_inliers for p in horizontal)
     supported = [p for p in horizontal if p.n_inliers >= 0.25 * largest]
     return max(supported, key=lambda p: -p.plane[3] / p.plane[2])  # height of the plane at x = y = 0
+
+
+def ransac_plane(points: np.ndarray, distance_m: float, iterations: int, rng: np.random.Generator,
+                 chunk: int = 32) -> tuple[np.ndarray, np.ndarray] | None:
+    """The plane ``n . x + d = 0`` (unit n, n_z >= 0) with the most of (N, 3) ``points`` within ``distance_m``
+    among ``iterations`` planes through three random points, refined by least squares on its inliers; and the
+    indices of its inliers. None when no three points span a plane."""
+    n = len(points)
+    if n < 3:
+        return None
+    best_count, best_plane = -1, None
+    for start in range(0, iterations, chunk):
+        k = min(chunk, iterations - start)
+        tri = points[rng.integers(0, n, size=(k, 3))]  # (k, 3, 3)
+        normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        norm = np.linalg.norm(normal, axis=1)
+        ok = norm > 1e-12
+        if not ok.any():
+            continue
+        normal = normal[ok] / norm[ok, None]
+        d = -np.einsum("ij,ij->i", normal, tri[ok, 0])
+        counts = (np.abs(points @ normal.T + d) <= distance_m).sum(axis=0)
+        i = int(np.argmax(counts))
+        if counts[i] > best_count:
+            best_count, best_plane = int(counts[i]), np.append(normal[i], d[i])
+    if best_plane is None:
+        return None
+    inliers = np.flatnonzero(np.abs(points @ best_plane[:3] + best_plane[3]) <= distance_m)
+    if len(inliers) >= 3:  # least squares: the normal is the inliers' direction of least spread
+        centre = points[inliers].mean(axis=0)
+        normal = np.linalg.svd(points[inliers] - centre, full_matrices=False)[2][2]
+        best_plane = np.append(normal, -normal @ centre)
+        inliers = np.flatnonzero(np.abs(points @ best_plane[:3] + best_plane[3]) <= distance_m)
+    if best_plane[2] < 0:
+        best_plane = -best_plane
+    return best_plane, inliers
 
 
 def above_table(points: np.ndarray, table: TablePlane, params: PerceiveParams) -> np.ndarray:

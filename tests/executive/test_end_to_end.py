@@ -8,23 +8,32 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from executive.commands.demo import free_port, start_stand_in, stop_stand_in, wait_listening
+from executive.record import run_events, without_wall_times
 from executive.session import complete_components
 
 ROOT = Path(__file__).resolve().parents[2]
 RESULT_KEYS = {"outcome", "functional_success", "grasp_success", "failure", "stages", "components", "metrics"}
 
 
-@pytest.mark.slow
-def test_demo_runs_the_regrasp_tree_against_the_stand_in(tmp_path: Path) -> None:
-    out = subprocess.run([sys.executable, "-m", "executive.cli", "demo", "--seed", "2", "--quiet",
-                          "--json", str(tmp_path / "r.json"), "--record-dir", str(tmp_path / "runs")],
+def _demo(tmp_path: Path, name: str, seed: int) -> tuple[subprocess.CompletedProcess[str], dict[str, Any]]:
+    out = subprocess.run([sys.executable, "-m", "executive.cli", "demo", "--seed", str(seed), "--quiet",
+                          "--clock", "lockstep", "--json", str(tmp_path / f"{name}.json"),
+                          "--record-dir", str(tmp_path / name)],
                          cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert out.returncode in (0, 1), out.stderr[-2000:]
-    result = json.loads((tmp_path / "r.json").read_text())
+    return out, json.loads((tmp_path / f"{name}.json").read_text())
+
+
+@pytest.mark.slow
+def test_demo_runs_the_regrasp_tree_against_the_stand_in_and_lockstep_repeats_it_event_for_event(
+        tmp_path: Path) -> None:
+    out, result = _demo(tmp_path, "a", 2)
+    assert result["metrics"]["clock"] == "lockstep"
     assert RESULT_KEYS <= set(result)
     assert set(result["components"]) == set(complete_components({}))
     assert result["components"]["complete_pipeline"] == pytest.approx(
@@ -44,6 +53,10 @@ def test_demo_runs_the_regrasp_tree_against_the_stand_in(tmp_path: Path) -> None
     for done in handed:  # the hold was checked with the object lifted (or the feedback says why it was not)
         assert "not lifted" in done["feedback"] or any(
             e.get("kind") == "motion" and e.get("what") == "right hand lifts the object" for e in events), done
+    _, again = _demo(tmp_path, "b", 2)  # the same seed under lockstep: the same run, compute times aside
+    assert run_events(Path(again["record"]) / "events.jsonl") == run_events(record / "events.jsonl")
+    assert without_wall_times([again["outcome"], again["failure"], again["functional_success"]]) == \
+        without_wall_times([result["outcome"], result["failure"], result["functional_success"]])
 
 
 @pytest.mark.slow
