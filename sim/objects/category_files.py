@@ -16,8 +16,15 @@ Both grasps (``GRASP``) were found by ``python -m sim.objects.functional_search`
 lines and the figures are in each ARTIFACTS.md): the open hand keeps its clearance from the object at the
 grasp and along the approach (a hand that runs into the object pushes it out of the compliant supportive
 gripper), and the scripted grasp is functional with the object in a soft holder, on the canonical model
-and three training instances, and under palm-pose perturbations. Held-out instances were never used.
-The perception size prior spans every committed instance's sorted extents with a 15 % margin.
+and three training instances, and under palm-pose perturbations; the spray bottle's palm offset along
+its normal and its hold joints are the ones the validation instances confirm
+(``python -m sim.objects.functional_search --check-validation``). Held-out instances are never used.
+The perception size prior spans the training instances' sorted extents with a 15 % margin (the
+validation instances must fall inside it: ``tests/objects/test_provenance.py``).
+
+Every file written records what it was computed from in a ``provenance:`` block
+(:mod:`skills.objects.provenance`): the canonical copy's record, the grasp's (``GRASP_PROVENANCE``, the
+runs that chose ``GRASP``) and the size prior's (the instance folders it was computed from).
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ import yaml
 from scipy.spatial.transform import Rotation
 
 from skills.objects.instance import CATEGORIES, load_instance
+from skills.objects.provenance import Provenance
 
 ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"
 RIGHT_HAND = ["right_thumb_joint0", "right_thumb_joint1", "right_thumb_joint2", "right_index_joint1",
@@ -51,6 +59,42 @@ GRASP: dict[str, dict[str, Any]] = {
 }
 
 
+
+def _names(split: str, prefix: str, numbers: range | tuple[int, ...]) -> tuple[str, ...]:
+    return tuple(f"{split}/{prefix}_{k:02d}" for k in numbers)
+
+
+# the runs that chose ``GRASP`` (and ``HOLD_JOINTS``), with the instances each used; ARTIFACTS.md says how
+GRASP_PROVENANCE: dict[str, dict[str, Provenance]] = {
+    "spray_bottle": {
+        # palm rotation, offset and finger targets: trial 50 on the canonical model (train_07) and three training
+        # bottles; the finger efforts tuned by tests/objects/test_functional_grasp.py on the canonical model
+        "functional_grasp": Provenance(
+            "python -m sim.objects.functional_search --category spray_bottle --trials 400 --seed 0", 0,
+            _names("train", "train", (7, 8, 9, 11))),
+        # the palm 9 mm deeper along its normal than trial 50 (against -60.9, -57.9 and -54.9 mm) and the thumb as
+        # the hold joint: confirmed on the validation bottles
+        "functional_grasp.palm_offset": Provenance(
+            "python -m sim.objects.functional_search --category spray_bottle --check-validation "
+            "--check-perturbations 10 --seed 0 --offset-x-mm -60.9 -57.9 -54.9 -51.9", 0,
+            _names("validation", "val", range(6))),
+        "functional_grasp.hold_joints": Provenance(
+            "python -m sim.objects.functional_search --category spray_bottle --check-validation "
+            "--check-perturbations 10 --seed 0 --offset-x-mm -60.9 -57.9 -54.9 -51.9", 0,
+            _names("validation", "val", range(6))),
+    },
+    "watering_can": {
+        # trial 48 of the local search around the seed-1 search's trial 70, each chosen over all training cans
+        "functional_grasp": Provenance(
+            "python -m sim.objects.functional_search --category watering_can --trials 70 --seed 12 --local "
+            "--instances train_07 train_05 train_02", 12, _names("train", "train", range(8))),
+    },
+}
+# the splits the perception size prior is computed from (never test; validation checks it)
+PRIOR_SPLITS = ("train",)
+COMMAND = "python -m sim.objects.category_files"
+
+
 def palm_rotation(category: str, yaw_deg: float, roll_deg: float) -> np.ndarray:
     """R_object_palm = Rz(yaw) R_BASE Rx(roll) (yaw about the object z, roll about the palm normal)."""
     return (Rotation.from_euler("z", yaw_deg, degrees=True).as_matrix() @ R_BASE[category]
@@ -66,9 +110,9 @@ FINGERS_OPEN = {"spray_bottle": [0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.
 EFFORT_NM = {"spray_bottle": [6.0, 6.0, 4.0, 3.0, 2.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0],
              "watering_can": [6.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]}
 GRIPPER_WIDTH_M = {"spray_bottle": (0.015, 0.10), "watering_can": (0.015, 0.14)}
-# joints that must stop short of ``closed`` (on the object) for the grasp to hold: the spray bottle's thumb (over 10
-# handovers of traced white-bottle demos, where it closed fully the bottle fell when the left hand let go in 5 of 5;
-# where it stopped on the handle the right hand held it in 2 of 5)
+# joints that must stop short of ``closed`` (on the object) for the grasp to hold: the spray bottle's thumb (squeezed
+# again after the hold on the validation bottles, it closed fully in 1 of 62 held trials and 3 of 4 dropped ones; see
+# ARTIFACTS.md)
 HOLD_JOINTS = {"spray_bottle": ["right_thumb_joint0"], "watering_can": []}
 EXTENT_MARGIN = 0.15
 
@@ -87,15 +131,32 @@ def functional_grasp(category: str, point: np.ndarray) -> dict[str, Any]:
     return block
 
 
-def size_prior(folder: Path) -> dict[str, list[float]]:
-    """Sorted (descending) extent ranges of every committed instance, widened by the margin [m]."""
-    extents = []
-    for split in ("train", "test"):
-        for inst_dir in sorted((folder / "instances" / split).iterdir()):
-            extents.append(np.sort(load_instance(inst_dir).load_mesh().extents)[::-1])
-    e = np.array(extents)
+def sorted_extents(folder: Path) -> np.ndarray:
+    """(3,) extents of an instance's mesh [m], largest first (the order of the size prior)."""
+    return np.sort(load_instance(folder).load_mesh().extents)[::-1]
+
+
+def prior_folders(folder: Path) -> list[Path]:
+    """The instance folders the size prior of the category in ``folder`` is computed from (``PRIOR_SPLITS``)."""
+    return [p for split in PRIOR_SPLITS for p in sorted((folder / "instances" / split).iterdir()) if p.is_dir()]
+
+
+def size_prior(folders: list[Path]) -> dict[str, list[float]]:
+    """Sorted (descending) extent ranges of the instances in ``folders``, widened by the margin [m]."""
+    e = np.array([sorted_extents(f) for f in folders])
     return {"extent_min_m": [round(float(v), 4) for v in e.min(axis=0) * (1 - EXTENT_MARGIN)],
             "extent_max_m": [round(float(v), 4) for v in e.max(axis=0) * (1 + EXTENT_MARGIN)]}
+
+
+def category_provenance(category: str, folder: Path, prior_from: list[Path]) -> Provenance:
+    """What ``category.yaml`` is computed from: the canonical copy, the grasp's runs and the size prior's instances."""
+    canonical = load_instance(folder / "canonical")
+    if canonical.provenance is None:
+        raise ValueError(f"{folder / 'canonical'}: no provenance; run `python -m sim.objects.generate` first")
+    parts = {"canonical": canonical.provenance, **GRASP_PROVENANCE[category],
+             "perception": Provenance(COMMAND, None, tuple(sorted(f"{f.parent.name}/{f.name}" for f in prior_from)))}
+    union = sorted(set().union(*(p.all_instances() for p in parts.values())))
+    return Provenance(COMMAND, None, tuple(union), parts)
 
 
 def write_category(category: str, root: Path = ROOT) -> Path:
@@ -103,12 +164,15 @@ def write_category(category: str, root: Path = ROOT) -> Path:
     folder = root / category
     canonical = load_instance(folder / "canonical")
     w_min, w_max = GRIPPER_WIDTH_M[category]
+    prior_from = prior_folders(folder)
     data = {"category": category, "canonical": "canonical",
             "functional_grasp": functional_grasp(category, canonical.functional_point),
             "supportive_gripper": {"width_min_m": w_min, "width_max_m": w_max},
-            "perception": size_prior(folder)}
-    header = (f"# {category}: written by `python -m sim.objects.category_files` (see ARTIFACTS.md).\n"
-              f"# canonical = instances/train/{canonical.name} (nearest the mean training parameters)\n")
+            "perception": size_prior(prior_from),
+            "provenance": category_provenance(category, folder, prior_from).as_dict()}
+    header = (f"# {category}: written by `{COMMAND}` (see ARTIFACTS.md).\n"
+              f"# canonical = instances/train/{canonical.name} (nearest the mean training parameters); the size prior\n"
+              f"# from the {' and '.join(PRIOR_SPLITS)} instances; provenance: what each part was computed from\n")
     path = folder / "category.yaml"
     path.write_text(header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120))
     return path

@@ -14,10 +14,25 @@ as JSON lines; ``sim/objects/category_files.py`` holds the chosen one. A candida
    approach and the closing, released before the lift: on the canonical model and on training
    instances (the palm keeps its offset from each instance's functional point, as registration
    transfers it). Held-out instances are never used. ``--train N`` picks N training instances at random,
-   ``--instances NAME ...`` names them; finger targets are kept within the URDF's joint limits.
+   ``--instances NAME ...`` names training or validation ones; finger targets are kept within the URDF's
+   joint limits.
 
 The best candidates are then re-run under palm-pose perturbations (+-4 mm, +-4 deg) on the canonical
 model and ranked by how many stay functional.
+
+Checks run the committed grasp, placed exactly, on one split and print one JSON line per trial and a
+summary: ``--check-training`` (canonical model and training instances), ``--check-validation`` (the
+validation instances: where the grasp is tuned and confirmed), ``--check-held-out`` (the test instances:
+an evaluation, never an input). ``--check-perturbations N`` adds N palm-pose perturbations per instance
+(the same N for every instance, seeded by ``--seed``); ``--offset-x-mm X ...`` runs variants of the
+committed grasp with the palm centre X mm from the functional point along the palm normal. The summary
+also tells, per finger joint, how often it closed fully (nothing stopped it) in trials the hand held and
+in trials it dropped, at the close and when the hand squeezes again after the hold (as the executive
+checks a hold), and how the grasp's ``hold_joints`` rule judges the trials (``hold_verdicts``: a held
+trial where a hold joint closed fully at the re-squeeze is a false drop; a dropped one is caught).
+
+    .venv/bin/python -m sim.objects.functional_search --category spray_bottle --check-validation \
+        --check-perturbations 10 --seed 0 --offset-x-mm -60.9 -51.9
 """
 
 from __future__ import annotations
@@ -25,7 +40,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -141,8 +157,20 @@ class Bench:
             self.robot.set_targets({n: q_from[n] + a * (q_to[n] - q_from[n]) for n in q_to})
             self.backend.step(h)
 
-    def trial(self, inst: Instance, cand: Candidate, perturb: np.ndarray | None = None) -> dict[str, float | bool]:
-        """Approach (soft holder), close, release, lift 10 cm, hold 2 s: the stand-in's verdict."""
+    def _stalled(self, closed: dict[str, float]) -> list[str]:
+        """The right-hand joints that stopped short of ``closed`` [rad]: as the hand reported at its settle, or, if
+        it has not settled yet, those farther than its ``reach_tol`` from their targets."""
+        settled = self.backend.hand_settled("right")
+        if settled is not None:
+            return sorted(settled.stalled)
+        q, _, _ = self.robot.state()
+        tol = self.backend.hands["right"].params.reach_tol
+        return sorted(n for n, v in closed.items() if abs(float(q[self.robot.index_of(n)]) - v) > tol)
+
+    def trial(self, inst: Instance, cand: Candidate, perturb: np.ndarray | None = None) -> dict[str, Any]:
+        """Approach (soft holder), close, release, lift 10 cm, hold 2 s: the stand-in's verdict, and the hand
+        joints that stopped short of their closed targets at the close (``stalled``, holder still on) and when the
+        hand squeezes again after the hold (``stalled_resqueeze``, as the executive checks a hold)."""
         cat = self.cat
         self.robot.reset({**dict(self.robot.config.home), **cat.grasp.open_map()})
         T_wo, fixture = self._place(inst)
@@ -155,7 +183,8 @@ class Bench:
         T_lift[2, 3] += 0.10
         qs = self._ik_path([*path, T_lift])
         if qs is None:
-            return {"ik": False, "functional": False, "held": False, "tip_mm": np.inf, "palm_mm": np.inf}
+            return {"ik": False, "functional": False, "held": False, "tip_mm": np.inf, "palm_mm": np.inf,
+                    "stalled": [], "stalled_resqueeze": []}
         q_now = {n: float(self.robot.targets()[self.robot.index_of(n)]) for n in qs[0]}
         self._drive(q_now, qs[0], 1.5)
         for a, b in zip(qs[:-2], qs[1:-1], strict=True):
@@ -164,12 +193,18 @@ class Bench:
         closed = dict(zip(cat.grasp.joints, cand.closed, strict=True))
         self.backend.command_hand("right", closed, cat.grasp.effort_map())
         self.backend.step(1.5)
+        stalled = self._stalled(closed)
         pb.removeConstraint(fixture, physicsClientId=self.client)
         self.backend.step(0.3)
         self._drive(qs[-2], qs[-1], 1.5)
         r = self.backend.evaluate(hold_s=2.0)
+        # the executive's hold check (verify_right_hold): squeeze again once the other hand is away; the joints
+        # that stop short now hold something (the verdict above is already taken)
+        self.backend.command_hand("right", closed, cat.grasp.effort_map())
+        self.backend.step(1.0)
         return {"ik": True, "functional": bool(r["functional_success"]), "held": bool(r["grasp_success"]),
-                "tip_mm": 1000 * r["index_tip_distance_m"], "palm_mm": 1000 * r["palm_distance_m"]}
+                "tip_mm": 1000 * r["index_tip_distance_m"], "palm_mm": 1000 * r["palm_distance_m"], "stalled": stalled,
+                "stalled_resqueeze": self._stalled(closed)}
 
 
 # the search box per category: palm yaw [deg], roll [deg], offset of the palm centre from the functional
@@ -203,7 +238,7 @@ def sample_local(base: Candidate, rng: np.random.Generator, offset_m: float, ang
                      tuple(round(float(v), 3) for v in closed))
 
 
-def judged_mm(category: str, outcome: dict[str, float | bool]) -> float:
+def judged_mm(category: str, outcome: dict[str, Any]) -> float:
     """The distance the functional verdict is judged by (DESIGN.md §4): index tip (spray) or palm (can) [mm]."""
     return float(outcome["tip_mm"] if category == "spray_bottle" else outcome["palm_mm"])
 
@@ -225,6 +260,82 @@ def current(category: str) -> Candidate:
     return Candidate(float(g["yaw_deg"]), float(g["roll_deg"]), tuple(g["offset_m"]), tuple(g["closed"]))
 
 
+def hold_joint_counts(rows: list[dict[str, Any]], joints: tuple[str, ...],
+                      key: str = "stalled_resqueeze") -> dict[str, dict[str, int]]:
+    """Per finger joint: in how many held and dropped trials it closed fully (is not in ``key``: ``stalled`` at
+    the close, ``stalled_resqueeze`` when the hand squeezes again after the hold)."""
+    held = [r for r in rows if r["held"]]
+    dropped = [r for r in rows if r["ik"] and not r["held"]]
+    return {j: {"closed_fully_held": sum(j not in r[key] for r in held), "held": len(held),
+                "closed_fully_dropped": sum(j not in r[key] for r in dropped), "dropped": len(dropped)}
+            for j in joints}
+
+
+def hold_verdicts(rows: list[dict[str, Any]], hold_joints: tuple[str, ...]) -> dict[str, int]:
+    """How the executive's rule "a hold joint closed fully at the re-squeeze: the hand holds nothing" judges the
+    trials: ``false_drops`` of the ``held`` trials it would call lost, ``caught`` of the ``dropped`` ones."""
+    def loose(r: dict[str, Any]) -> bool:
+        return any(j not in r["stalled_resqueeze"] for j in hold_joints)
+
+    held = [r for r in rows if r["held"]]
+    dropped = [r for r in rows if r["ik"] and not r["held"]]
+    return {"false_drops": sum(loose(r) for r in held), "held": len(held),
+            "caught": sum(loose(r) for r in dropped), "dropped": len(dropped)}
+
+
+def run_check(cat: CategoryConfig, folders: list[Path], args: argparse.Namespace) -> int:
+    """The committed grasp (or its ``--offset-x-mm`` variants) on ``folders``: a JSON line per trial, a summary
+    per variant."""
+    base = current(cat.name)
+    variants = ([replace(base, offset_m=(round(x / 1000.0, 4), *base.offset_m[1:])) for x in args.offset_x_mm]
+                if args.offset_x_mm else [base])
+    errors = perturbations(np.random.default_rng(args.seed), args.check_perturbations)
+    bench = Bench(cat, args.clearance_mm / 1000.0, args.holder_force_n)
+    try:
+        for cand in variants:
+            rows: list[dict[str, Any]] = []
+            perturbed: list[dict[str, Any]] = []
+            for folder in folders:
+                inst = load_instance(folder)
+                out = {**bench.trial(inst, cand), "clearance_mm": 1000 * bench.clearance(inst, cand)}
+                rows.append(out)
+                print(json.dumps({"offset_x_mm": round(1000 * cand.offset_m[0], 1), "instance": folder.name,
+                                  **_rounded(out)}), flush=True)
+                for k, T in enumerate(errors):
+                    out = bench.trial(inst, cand, T)
+                    perturbed.append(out)
+                    print(json.dumps({"offset_x_mm": round(1000 * cand.offset_m[0], 1), "instance": folder.name,
+                                      "perturbation": k, **_rounded(out)}), flush=True)
+            judged = [judged_mm(cat.name, r) for r in rows]
+            counts = hold_joint_counts(rows + perturbed, cat.grasp.joints)
+            at_close = hold_joint_counts(rows + perturbed, cat.grasp.joints, "stalled")
+            summary: dict[str, Any] = {
+                "offset_x_mm": round(1000 * cand.offset_m[0], 1),
+                "functional": sum(bool(r["functional"]) for r in rows), "held": sum(bool(r["held"]) for r in rows),
+                "of": len(rows),
+                "judged_mm_median": round(float(np.median(judged)), 1), "judged_mm_max": round(float(max(judged)), 1),
+                "clearance_mm_min": round(float(min(r["clearance_mm"] for r in rows)), 1)}
+            if perturbed:
+                summary.update(perturbed_functional=sum(bool(r["functional"]) for r in perturbed),
+                               perturbed_held=sum(bool(r["held"]) for r in perturbed), perturbed_of=len(perturbed),
+                               perturbed_judged_mm_median=round(float(np.median(
+                                   [judged_mm(cat.name, r) for r in perturbed])), 1))
+            summary.update(hold_joints=list(cat.grasp.hold_joints),
+                           hold_verdicts=hold_verdicts(rows + perturbed, cat.grasp.hold_joints),
+                           closed_fully_resqueeze={j: c for j, c in counts.items()
+                                                   if c["closed_fully_held"] or c["closed_fully_dropped"]},
+                           closed_fully_at_close={j: c for j, c in at_close.items()
+                                                  if c["closed_fully_held"] or c["closed_fully_dropped"]})
+            print(json.dumps(summary), flush=True)
+    finally:
+        bench.close()
+    return 0
+
+
+def _rounded(out: dict[str, Any]) -> dict[str, Any]:
+    return {k: round(float(v), 1) if isinstance(v, float) else v for k, v in out.items()}
+
+
 def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -233,7 +344,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--train", type=int, default=3, help="training instances checked besides the canonical one")
     ap.add_argument("--instances", nargs="+", metavar="NAME",
-                    help="check these training instances (folder names) instead of --train random ones")
+                    help="search on these training or validation instances (folder names) instead of --train random "
+                         "training ones")
     ap.add_argument("--clearance-mm", type=float, default=3.0)
     ap.add_argument("--holder-force-n", type=float, default=30.0)
     ap.add_argument("--keep", type=int, default=5, help="candidates re-run under perturbations")
@@ -250,37 +362,37 @@ def main(argv: list[str] | None = None) -> int:
                        help="only run the committed grasp, placed exactly, on the canonical model and every training "
                             "instance: the open hand's clearance and the stand-in's verdict per instance, then a "
                             "summary")
+    check.add_argument("--check-validation", action="store_true",
+                       help="only run the committed grasp, placed exactly, on every validation instance (as "
+                            "--check-training): where the grasp's palm offset and hold joints are confirmed")
+    ap.add_argument("--check-perturbations", type=int, default=0, metavar="N",
+                    help="in a check, also run each instance under N palm-pose perturbations (+-4 mm, +-4 deg; "
+                         "seeded by --seed, the same N for every instance)")
+    ap.add_argument("--offset-x-mm", type=float, nargs="+", metavar="X",
+                    help="in a check, run the committed grasp with the palm centre X mm from the functional point "
+                         "along the palm normal instead (one variant per value)")
     args = ap.parse_args(argv)
     cat = load_category(args.category)
-    if args.check_held_out or args.check_training:
-        bench = Bench(cat, args.clearance_mm / 1000.0, args.holder_force_n)
+    if args.check_perturbations < 0:
+        ap.error(f"--check-perturbations must be >= 0, got {args.check_perturbations}")
+    if args.check_held_out or args.check_training or args.check_validation:
         folders = (cat.instance_folders("test") if args.check_held_out
+                   else cat.instance_folders("validation") if args.check_validation
                    else [cat.canonical().folder, *cat.instance_folders("train")])
-        cand = current(args.category)
-        rows = []
-        try:
-            for folder in folders:
-                inst = load_instance(folder)
-                out = {**bench.trial(inst, cand), "clearance_mm": 1000 * bench.clearance(inst, cand)}
-                rows.append(out)
-                print(json.dumps({"instance": folder.name, **{k: round(float(v), 1) if isinstance(v, float) else v
-                                                              for k, v in out.items()}}))
-        finally:
-            bench.close()
-        judged = [judged_mm(args.category, r) for r in rows]
-        print(json.dumps({"functional": sum(bool(r["functional"]) for r in rows), "of": len(rows),
-                          "judged_mm_median": round(float(np.median(judged)), 1),
-                          "judged_mm_max": round(float(max(judged)), 1),
-                          "clearance_mm_min": round(float(min(r["clearance_mm"] for r in rows)), 1)}))
-        return 0
+        return run_check(cat, folders, args)
+    if args.offset_x_mm or args.check_perturbations:
+        ap.error("--offset-x-mm and --check-perturbations apply to a check (--check-training, --check-validation, "
+                 "--check-held-out)")
     rng = np.random.default_rng(args.seed)
     canonical = cat.canonical()
     train = [load_instance(f) for f in cat.instance_folders("train")]
     if args.instances:
         by_name = {i.folder.name: i for i in train}
+        by_name.update({f.name: load_instance(f) for f in cat.instance_folders("validation")})
         unknown = sorted(set(args.instances) - set(by_name))
         if unknown:
-            print(f"functional_search: no training instance(s) {unknown}; valid: {sorted(by_name)}", file=sys.stderr)
+            print(f"functional_search: no training or validation instance(s) {unknown}; valid: {sorted(by_name)}",
+                  file=sys.stderr)
             return 2
         picks = [by_name[n] for n in args.instances]
     else:

@@ -1,8 +1,9 @@
 """Regenerate the committed instance folders of both categories, byte-identically.
 
 Run: ``.venv/bin/python -m sim.objects.generate [--out config/categories]``. Writes
-``<out>/<category>/instances/{train,test}/<name>/`` (mesh.obj + instance.yaml) and copies the
-canonical instance to ``<out>/<category>/canonical/``. Seeds are fixed in
+``<out>/<category>/instances/{train,validation,test}/<name>/`` (mesh.obj + instance.yaml) and copies
+the canonical instance to ``<out>/<category>/canonical/``, whose instance.yaml records the training
+instances it was chosen from (``provenance:``, :mod:`skills.objects.provenance`). Seeds are fixed in
 :mod:`sim.objects.splits`; the same code gives the same bytes.
 """
 
@@ -12,35 +13,49 @@ import argparse
 import shutil
 from pathlib import Path
 
-from sim.objects.splits import GENERATORS, SplitEntry, build_splits, canonical_name
+from sim.objects.splits import GENERATORS, SplitEntry, build_splits, canonical_candidates, canonical_name, seed_of
 from skills.objects.instance import CATEGORIES, write_instance
+from skills.objects.provenance import Provenance
+from skills.objects.splits import SPLITS
 
 DEFAULT_OUT = Path(__file__).resolve().parents[2] / "config" / "categories"
 
 
-def write_entry(entry: SplitEntry, folder: Path, split: str | None = None) -> Path:
+COMMAND = "python -m sim.objects.generate"
+
+
+def write_entry(entry: SplitEntry, folder: Path, split: str | None = None,
+                provenance: Provenance | None = None) -> Path:
     """Build the instance of ``entry`` and write its folder (mesh.obj + instance.yaml)."""
     gen = GENERATORS[entry.category]
     obj = gen.build(entry.params)
+    extra = {"provenance": provenance.as_dict()} if provenance is not None else {}
     return write_instance(
         folder, obj.mesh, entry.category, obj.mass_kg, obj.functional_point, obj.functional_axis,
         name=entry.name, color_rgba=[float(c) for c in entry.color_rgba], split=split or entry.split,
         params=entry.params.as_dict(),
-        source=f"python -m sim.objects.generate (sim.objects.{gen.__name__.split('.')[-1]}, splits seeds fixed)",
+        source=f"{COMMAND} (sim.objects.{gen.__name__.split('.')[-1]}, splits seeds fixed)", **extra,
     )
+
+
+def canonical_provenance(category: str, entries: list[SplitEntry]) -> Provenance:
+    """The canonical copy is chosen from the training instances (``canonical_candidates``) by their parameters."""
+    return Provenance(COMMAND, seed_of("train", category),
+                      tuple(sorted(f"train/{e.name}" for e in canonical_candidates(category, entries))))
 
 
 def generate_category(category: str, out: Path) -> list[Path]:
     """Write every instance and the canonical copy of ``category`` under ``out``; returns the folders."""
     root = out / category
     entries = build_splits(category)
-    for split in ("train", "test"):
+    for split in SPLITS:
         shutil.rmtree(root / "instances" / split, ignore_errors=True)
     folders = [write_entry(e, root / "instances" / e.split / e.name) for e in entries]
     canonical = canonical_name(category, entries)
     shutil.rmtree(root / "canonical", ignore_errors=True)
     entry = next(e for e in entries if e.name == canonical)
-    folders.append(write_entry(entry, root / "canonical", split="canonical"))
+    folders.append(write_entry(entry, root / "canonical", split="canonical",
+                               provenance=canonical_provenance(category, entries)))
     return folders
 
 

@@ -1,4 +1,4 @@
-"""Render the training and test sets as one PNG grid (matplotlib, offscreen).
+"""Render the training, validation and test sets as one PNG grid (matplotlib, offscreen).
 
 Run: ``.venv/bin/python -m sim.objects.render_grid [--out docs/objects.png]``. One row block per
 category and split; each cell is the instance mesh in its colour, seen from the front-left,
@@ -19,6 +19,7 @@ import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from skills.objects.instance import CATEGORIES, Instance, load_instance  # noqa: E402
+from skills.objects.splits import SPLITS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 COLUMNS = 8
@@ -53,7 +54,7 @@ def render(out: Path) -> Path:
     blocks: list[tuple[str, list[Instance]]] = []
     for category in CATEGORIES:
         root = ROOT / "config" / "categories" / category
-        for split in ("train", "test"):
+        for split in SPLITS:
             blocks.append((f"{category} / {split}", _instances(root, split)))
     rows = sum(-(-len(b) // COLUMNS) for _, b in blocks)
     fig = plt.figure(figsize=(COLUMNS * 1.4, rows * 1.75 + 0.3 * len(blocks)))

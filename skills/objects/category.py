@@ -16,6 +16,7 @@
       hold_joints: [...]                # optional: joints that must stop short of ``closed`` for the grasp to hold
     supportive_gripper: {width_min_m: a, width_max_m: b}   # object widths the left gripper may close on
     perception: {extent_min_m: [l, m, s], extent_max_m: [l, m, s]}  # sorted extents of the object [m]
+    provenance: {command: ..., seed: ..., instances: [...], parts: {...}}  # optional: skills.objects.provenance
 """
 
 from __future__ import annotations
@@ -29,9 +30,12 @@ import yaml
 
 from skills.errors import ConfigError, InvalidInput
 from skills.objects.instance import CATEGORIES, Instance, load_instance
+from skills.objects.provenance import Provenance, parse_provenance
+from skills.objects.splits import SPLITS
 
 CATEGORIES_ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"
 _TOP = {"category", "canonical", "functional_grasp", "supportive_gripper", "perception"}
+_TOP_OPTIONAL = {"provenance"}
 _GRASP = {"frame", "xyz", "quat_xyzw", "pregrasp_offset_m", "joints", "open", "closed", "max_effort_nm"}
 _GRASP_OPTIONAL = {"hold_joints"}
 _GRIPPER = {"width_min_m", "width_max_m"}
@@ -82,6 +86,7 @@ class CategoryConfig:
     gripper_width_max_m: float
     extent_min_m: np.ndarray  # (3,) sorted descending
     extent_max_m: np.ndarray  # (3,) sorted descending
+    provenance: Provenance | None = None  # the instances the file was computed from
 
     def canonical(self) -> Instance:
         """The canonical instance (mesh checked)."""
@@ -96,9 +101,9 @@ class CategoryConfig:
         return self.grasp.T_object_pregrasp()
 
     def instance_folders(self, split: str) -> list[Path]:
-        """The committed instance folders of ``split`` ('train' or 'test'), sorted by name."""
-        if split not in ("train", "test"):
-            raise InvalidInput(f"unknown split {split!r}; valid splits: train, test")
+        """The committed instance folders of ``split`` (one of ``SPLITS``: train, validation, test), sorted by name."""
+        if split not in SPLITS:
+            raise InvalidInput(f"unknown split {split!r}; valid splits: {', '.join(SPLITS)}")
         root = self.folder / "instances" / split
         return sorted(p for p in root.iterdir() if p.is_dir()) if root.is_dir() else []
 
@@ -182,7 +187,11 @@ def load_category(name: str, root: str | Path | None = None) -> CategoryConfig:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as e:
         raise ConfigError(f"{path}: malformed YAML: {str(e).splitlines()[0]}") from e
-    data = _keys(str(path), data, _TOP)
+    optional = {k: data.pop(k) for k in _TOP_OPTIONAL if isinstance(data, dict) and k in data}
+    try:
+        data = _keys(str(path), data, _TOP)
+    except ConfigError as e:
+        raise ConfigError(f"{e} (optional: {sorted(_TOP_OPTIONAL)})") from None
     if data["category"] != name:
         raise ConfigError(f"{path}: category is {data['category']!r}, expected {name!r}")
     gripper = _keys(f"{path}: supportive_gripper", data["supportive_gripper"], _GRIPPER)
@@ -201,4 +210,6 @@ def load_category(name: str, root: str | Path | None = None) -> CategoryConfig:
         name=name, folder=folder, canonical_folder=canonical,
         grasp=_grasp(f"{path}: functional_grasp", data["functional_grasp"]),
         gripper_width_min_m=w_min, gripper_width_max_m=w_max, extent_min_m=e_min, extent_max_m=e_max,
+        provenance=(parse_provenance(f"{path}: provenance", optional["provenance"])
+                    if optional.get("provenance") is not None else None),
     )

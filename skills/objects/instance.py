@@ -2,8 +2,10 @@
 
 An instance folder holds ``mesh.obj`` (or ``.stl``/``.ply``; metres, category frame) and
 ``instance.yaml`` with ``category``, ``mesh``, ``mass_kg``, ``functional_point`` and
-``functional_axis``. Optional keys: ``name``, ``color_rgba``, ``split`` (train/test/canonical),
-``params`` (generator parameters) and ``source`` (how it was made).
+``functional_axis``. Optional keys: ``name``, ``color_rgba``, ``split`` (train/validation/test, or
+canonical for a category's canonical copy), ``params`` (generator parameters), ``source`` (how it was
+made) and ``provenance`` (a derived instance, such as the canonical copy: the instances it was chosen
+from, :mod:`skills.objects.provenance`).
 """
 
 from __future__ import annotations
@@ -15,12 +17,13 @@ from typing import Any
 import numpy as np
 import yaml
 
-from skills.errors import InstanceError
+from skills.errors import ConfigError, InstanceError
+from skills.objects.provenance import Provenance, parse_provenance
 
 CATEGORIES = ("spray_bottle", "watering_can")
 MESH_SUFFIXES = (".obj", ".stl", ".ply")
 _REQUIRED = {"category", "mesh", "mass_kg", "functional_point", "functional_axis"}
-_OPTIONAL = {"name", "color_rgba", "split", "params", "source"}
+_OPTIONAL = {"name", "color_rgba", "split", "params", "source", "provenance"}
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,7 @@ class Instance:
     color_rgba: tuple[float, float, float, float] = (0.8, 0.8, 0.8, 1.0)
     split: str = "user"
     params: dict[str, Any] = field(default_factory=dict)
+    provenance: Provenance | None = None  # a derived instance's record (the canonical copy)
 
     def load_mesh(self) -> Any:
         """The mesh as one ``trimesh.Trimesh`` (pieces concatenated); validated finite, non-empty."""
@@ -121,6 +125,12 @@ def load_instance(folder: str | Path, check_mesh: bool = True) -> Instance:
     norm = float(np.linalg.norm(axis))
     if norm < 1e-9:
         raise InstanceError(f"{yml}: functional_axis must be non-zero")
+    provenance = None
+    if data.get("provenance") is not None:
+        try:
+            provenance = parse_provenance(f"{yml}: provenance", data["provenance"])
+        except ConfigError as e:
+            raise InstanceError(str(e)) from e
     color = tuple(float(c) for c in data.get("color_rgba", (0.8, 0.8, 0.8, 1.0)))
     if len(color) != 4:
         raise InstanceError(f"{yml}: color_rgba must be four numbers")
@@ -135,6 +145,7 @@ def load_instance(folder: str | Path, check_mesh: bool = True) -> Instance:
         color_rgba=color,
         split=str(data.get("split", "user")),
         params=dict(data.get("params") or {}),
+        provenance=provenance,
     )
     if check_mesh:
         inst.load_mesh()

@@ -8,7 +8,8 @@ calibration is a linear model of that residual in the registered object frame,
     f = s * f0 + offset + gain @ (s - 1),
 
 fitted on the training instances' own annotations, from partial views registered exactly as at run time
-(``python -m sim.objects.functional_calibration``; command, seed and figures in the file). The palm keeps
+(``python -m sim.objects.functional_calibration``; command, seed, figures and the ``provenance:`` block
+naming the instances in the file). The palm keeps
 its canonical offset from the corrected point. A category without ``functional_calibration.yaml`` (or
 with zero coefficients, when they did not help in leave-one-instance-out validation) is left as fitted.
 """
@@ -23,6 +24,7 @@ import numpy as np
 import yaml
 
 from skills.errors import ConfigError
+from skills.objects.provenance import Provenance, parse_provenance
 from skills.register.params import ScaledRigidParams
 from skills.register.types import Registration
 
@@ -40,6 +42,7 @@ class FunctionalCalibration:
     offset_m: np.ndarray  # (3,)
     gain_m: np.ndarray  # (3, 3)
     functional_weight: float = 0.0
+    provenance: Provenance | None = None  # the instances it was fitted on (skills.objects.provenance)
 
     @property
     def is_identity(self) -> bool:
@@ -89,7 +92,9 @@ def load_calibration(category_folder: str | Path) -> FunctionalCalibration | Non
     weight = data.get("functional_weight", 0.0)
     if isinstance(weight, bool) or not isinstance(weight, int | float) or not (np.isfinite(weight) and weight >= 0):
         raise ConfigError(f"{path}: functional_weight must be a number >= 0, got {weight!r}")
-    return FunctionalCalibration(offset, gain, float(weight))
+    provenance = (parse_provenance(f"{path}: provenance", data["provenance"])
+                  if data.get("provenance") is not None else None)
+    return FunctionalCalibration(offset, gain, float(weight), provenance)
 
 
 def check_fitted_for(calibration: FunctionalCalibration | None, params: ScaledRigidParams, where: str) -> None:

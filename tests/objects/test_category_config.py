@@ -40,11 +40,17 @@ def test_category_loads_with_canonical_and_rigid_grasp(category: str) -> None:
     assert 0.0 < cat.gripper_width_min_m < cat.gripper_width_max_m <= 0.16
     assert np.all(cat.extent_min_m < cat.extent_max_m)
     assert len(cat.instance_folders("train")) > 0 and len(cat.instance_folders("test")) == 3
+    assert len(cat.instance_folders("validation")) == 6
 
 
 def test_unknown_category_lists_the_valid_ones() -> None:
     with pytest.raises(InvalidInput, match="valid categories: spray_bottle, watering_can"):
         load_category("teapot")
+
+
+def test_unknown_split_lists_the_valid_ones() -> None:
+    with pytest.raises(InvalidInput, match="valid splits: train, validation, test"):
+        load_category("spray_bottle").instance_folders("val")
 
 
 def _copy(tmp_path: Path, category: str) -> Path:

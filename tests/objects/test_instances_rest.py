@@ -19,7 +19,7 @@ TABLE_TOP_Z_M = 0.75
 
 @pytest.mark.slow
 def test_every_instance_rests_on_its_side() -> None:
-    assert len(FOLDERS) == 16 + 8 + 3 + 3
+    assert len(FOLDERS) == 16 + 8 + 6 + 6 + 3 + 3  # train, validation, test
     with SimWorld() as world:
         for folder in FOLDERS:
             # lying on its side (object z horizontal, along world -y), 5 cm above the table

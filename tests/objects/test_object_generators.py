@@ -1,4 +1,4 @@
-"""Generators and splits: deterministic, exact annotations, disjoint train/test parameters."""
+"""Generators and splits: deterministic, exact annotations, disjoint train/validation/test parameters."""
 
 from __future__ import annotations
 
@@ -9,7 +9,15 @@ import pytest
 
 from sim.objects import spray_bottle, watering_can
 from sim.objects.generate import generate_category
-from sim.objects.splits import MIN_NORMALISED_DISTANCE, N_TRAIN, TEST_COLOURS, build_splits, normalised
+from sim.objects.splits import (
+    MIN_NORMALISED_DISTANCE,
+    N_TRAIN,
+    N_VALIDATION,
+    TEST_COLOURS,
+    build_splits,
+    normalised,
+)
+from skills.objects.category import load_category
 from skills.objects.instance import CATEGORIES, load_instance
 from skills.objects.preprocess import surface_distance
 
@@ -59,6 +67,7 @@ def test_random_instances_have_annotations_on_the_surface(category: str) -> None
 def test_committed_instances_load_and_fit_the_brief(category: str) -> None:
     folders = _committed(category)
     assert len([f for f in folders if f.parent.name == "train"]) == N_TRAIN[category]
+    assert [f.name for f in folders if f.parent.name == "validation"] == [f"val_{k:02d}" for k in range(6)]
     assert sorted(f.name for f in folders if f.parent.name == "test") == sorted(TEST_COLOURS[category])
     for folder in folders:
         inst = load_instance(folder)
@@ -91,3 +100,35 @@ def test_train_and_test_parameters_do_not_overlap(category: str) -> None:
     for e in entries:
         assert load_instance(ROOT / category / "instances" / e.split / e.name, check_mesh=False).params \
             == e.params.as_dict()
+
+
+@pytest.mark.parametrize("category", CATEGORIES)
+def test_validation_parameters_are_apart_from_training_and_test(category: str) -> None:
+    entries = build_splits(category)
+    by_split = {s: np.array([normalised(category, e.params) for e in entries if e.split == s])
+                for s in ("train", "validation", "test")}
+    validation = by_split["validation"]
+    assert len(validation) == N_VALIDATION[category] == 6
+    for other in ("train", "test"):
+        gaps = np.linalg.norm(validation[:, None, :] - by_split[other][None, :, :], axis=2)
+        assert gaps.min() >= MIN_NORMALISED_DISTANCE, other
+    assert np.all((validation >= 0.0) & (validation <= 1.0))
+    if category == "watering_can":  # rear handles, like the held-out cans and the functional grasp
+        assert not any(e.params.arch_handle for e in entries if e.split == "validation")
+    folders = load_category(category).instance_folders("validation")
+    assert [f.name for f in folders] == [e.name for e in entries if e.split == "validation"]
+    for e in entries:
+        if e.split == "validation":
+            inst = load_instance(ROOT / category / "instances" / "validation" / e.name, check_mesh=False)
+            assert inst.split == "validation" and inst.params == e.params.as_dict()
+
+
+@pytest.mark.parametrize("category", CATEGORIES)
+def test_adding_validation_left_the_training_and_test_draws_alone(category: str) -> None:
+    """The validation draw comes last from its own seed: the training and test entries are those of the draw
+    without it (the committed files of both are checked byte for byte above)."""
+    entries = build_splits(category)
+    assert [e.split for e in entries] == (["test"] * 3 + ["train"] * N_TRAIN[category]
+                                          + ["validation"] * N_VALIDATION[category])
+    train = [e for e in entries if e.split == "train"]
+    assert train[0].name == "train_00" and train[-1].name == f"train_{N_TRAIN[category] - 1:02d}"

@@ -35,3 +35,24 @@ gain_m:
 - - -0.020795
   - 0.017152
   - 0.009569
+provenance:
+  command: python -m sim.objects.functional_calibration --category spray_bottle --seed
+    0
+  seed: 0
+  instances:
+  - train/train_00
+  - train/train_01
+  - train/train_02
+  - train/train_03
+  - train/train_04
+  - train/train_05
+  - train/train_06
+  - train/train_07
+  - train/train_08
+  - train/train_09
+  - train/train_10
+  - train/train_11
+  - train/train_12
+  - train/train_13
+  - train/train_14
+  - train/train_15

@@ -1,5 +1,6 @@
 # watering_can: written by `python -m sim.objects.category_files` (see ARTIFACTS.md).
-# canonical = instances/train/train_04 (nearest the mean training parameters)
+# canonical = instances/train/train_04 (nearest the mean training parameters); the size prior
+# from the train instances; provenance: what each part was computed from
 category: watering_can
 canonical: canonical
 functional_grasp:
@@ -14,5 +15,26 @@ functional_grasp:
   max_effort_nm: [6.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]
 supportive_gripper: {width_min_m: 0.015, width_max_m: 0.14}
 perception:
-  extent_min_m: [0.1533, 0.127, 0.0774]
-  extent_max_m: [0.396, 0.3552, 0.1462]
+  extent_min_m: [0.1781, 0.1441, 0.0835]
+  extent_max_m: [0.3575, 0.3552, 0.1462]
+provenance:
+  command: python -m sim.objects.category_files
+  seed: null
+  instances: [train/train_00, train/train_01, train/train_02, train/train_03, train/train_04, train/train_05, train/train_06,
+    train/train_07]
+  parts:
+    canonical:
+      command: python -m sim.objects.generate
+      seed: 2020
+      instances: [train/train_02, train/train_03, train/train_04, train/train_05, train/train_06, train/train_07]
+    functional_grasp:
+      command: python -m sim.objects.functional_search --category watering_can --trials 70 --seed 12 --local --instances train_07
+        train_05 train_02
+      seed: 12
+      instances: [train/train_00, train/train_01, train/train_02, train/train_03, train/train_04, train/train_05, train/train_06,
+        train/train_07]
+    perception:
+      command: python -m sim.objects.category_files
+      seed: null
+      instances: [train/train_00, train/train_01, train/train_02, train/train_03, train/train_04, train/train_05, train/train_06,
+        train/train_07]

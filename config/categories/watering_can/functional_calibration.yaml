@@ -44,3 +44,16 @@ gain_m:
 - - 0.0
   - 0.0
   - 0.0
+provenance:
+  command: python -m sim.objects.functional_calibration --category watering_can --seed
+    0 --functional-weight 20
+  seed: 0
+  instances:
+  - train/train_00
+  - train/train_01
+  - train/train_02
+  - train/train_03
+  - train/train_04
+  - train/train_05
+  - train/train_06
+  - train/train_07

@@ -38,3 +38,23 @@ params:
   trigger_gap_m: 0.014505
   guard: false
 source: python -m sim.objects.generate (sim.objects.spray_bottle, splits seeds fixed)
+provenance:
+  command: python -m sim.objects.generate
+  seed: 2019
+  instances:
+  - train/train_00
+  - train/train_01
+  - train/train_02
+  - train/train_03
+  - train/train_04
+  - train/train_05
+  - train/train_06
+  - train/train_07
+  - train/train_08
+  - train/train_09
+  - train/train_10
+  - train/train_11
+  - train/train_12
+  - train/train_13
+  - train/train_14
+  - train/train_15

@@ -34,3 +34,13 @@ params:
   rose: true
   arch_handle: false
 source: python -m sim.objects.generate (sim.objects.watering_can, splits seeds fixed)
+provenance:
+  command: python -m sim.objects.generate
+  seed: 2020
+  instances:
+  - train/train_02
+  - train/train_03
+  - train/train_04
+  - train/train_05
+  - train/train_06
+  - train/train_07
