@@ -38,21 +38,25 @@ class SceneSpec:
     seed: int
 
 
-def resolve_instance(category: str, instance: str | Path) -> Path:
-    """The instance folder: a path to a folder, or a test-instance name of ``category``.
+NAMED_SPLITS = ("test", "validation")  # the splits whose instances a scene may name (test names first)
 
-    Names resolve to ``config/categories/<category>/instances/test/<name>/``.
+
+def resolve_instance(category: str, instance: str | Path) -> Path:
+    """The instance folder: a path to a folder, or the name of a test or validation instance of ``category``.
+
+    Names resolve to ``config/categories/<category>/instances/{test,validation}/<name>/``.
     """
     path = Path(instance)
     if path.is_dir():
         return path
-    named = CATEGORIES_DIR / category / "instances" / "test" / str(instance)
-    if named.is_dir():
-        return named
-    test_dir = CATEGORIES_DIR / category / "instances" / "test"
-    known = sorted(p.name for p in test_dir.iterdir() if p.is_dir()) if test_dir.is_dir() else []
-    raise InvalidInput(f"instance {str(instance)!r} is neither a folder nor a test instance of {category!r}; "
-                       f"known: {', '.join(known) or 'none'}")
+    known: list[str] = []
+    for split in NAMED_SPLITS:
+        folder = CATEGORIES_DIR / category / "instances" / split
+        if (folder / str(instance)).is_dir():
+            return folder / str(instance)
+        known += sorted(p.name for p in folder.iterdir() if p.is_dir()) if folder.is_dir() else []
+    raise InvalidInput(f"instance {str(instance)!r} is neither a folder nor a test or validation instance of "
+                       f"{category!r}; known: {', '.join(known) or 'none'}")
 
 
 def parse_spec(spec: dict[str, Any]) -> SceneSpec:

@@ -69,6 +69,9 @@ COMPONENT_ROWS = (
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--category", default="all", help=f"all or one of {', '.join(CATEGORIES)}")
     parser.add_argument("--trials", type=int, default=3, help="trials per instance and yaw (default 3)")
+    parser.add_argument("--split", choices=("test", "validation"), default="test",
+                        help="the category's instances to run: the held-out test set (evaluation; the default) or "
+                             "the validation set (tuning, parameter searches, traced debugging)")
     parser.add_argument("--instances", metavar="DIR", default=None,
                         help="run the instance folders under DIR instead of the held-out test set")
     parser.add_argument("--yaws", type=float, nargs="*", default=None, help="override the yaws [deg]")
@@ -279,7 +282,7 @@ def _instances(args: argparse.Namespace, category: str) -> list[tuple[str, str]]
         return out
     from skills.objects.category import load_category
 
-    return [(f.name, str(f)) for f in load_category(category).instance_folders("test")]
+    return [(f.name, str(f)) for f in load_category(category).instance_folders(args.split)]
 
 
 def _stats(values: list[float]) -> dict[str, float]:
@@ -423,7 +426,8 @@ def run(args: argparse.Namespace) -> int:
         return 1
     report: dict[str, Any] = {"categories": summarize(specs, pool.results), "trials_per_scene": args.trials,
                               "seed": seed, "clock": args.clock, "workers": pool.workers, "ray": args.ray,
-                              "inject": list(inject), "wall_s": round(time.perf_counter() - t0, 1)}
+                              "inject": list(inject), "split": None if args.instances else args.split,
+                              "instances_dir": args.instances, "wall_s": round(time.perf_counter() - t0, 1)}
     text = markdown(report)
     if getattr(args, "json", None):
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)

@@ -21,7 +21,7 @@ HELP = "regrasp a held-out object in the PyBullet stand-in (a child process) ove
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_run_arguments(parser)
     parser.add_argument("--instance", default=None,
-                        help="instance folder or held-out test instance name (default: white / light_green)")
+                        help="instance folder, or a test or validation instance name (default: white / light_green)")
     parser.add_argument("--yaw", type=float, default=0.0, help="yaw of the lying object [deg] (default 0)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet window")
     add_clock_argument(parser)

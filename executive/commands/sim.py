@@ -31,7 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--category", default="spray_bottle", choices=sorted(DEFAULT_INSTANCE),
                         help="object category (default spray_bottle)")
     parser.add_argument("--instance", default=None,
-                        help="instance folder or held-out instance name (default white / light_green)")
+                        help="instance folder, or a test or validation instance name (default white / light_green)")
     parser.add_argument("--yaw", type=float, default=0.0, help="yaw of the lying object [deg] (default 0)")
     parser.add_argument("--port", type=int, default=DEFAULT_PORT, help=f"loopback port (default {DEFAULT_PORT})")
     parser.add_argument("--listen", default=None, metavar="ENDPOINT",

@@ -31,5 +31,5 @@ def test_register_command_transfers_the_functional_point(tmp_path: Path) -> None
 def test_register_command_rejects_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["register", "--category", "spray_bottle", "--instance", str(tmp_path / "missing")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "neither a folder nor a test instance" in err[0]
+    assert len(err) == 1 and "neither a folder nor a test or validation instance" in err[0]
     assert main(["register", "--category", "spray_bottle", "--instance", "white", "--yaw", "inf"]) == 2
