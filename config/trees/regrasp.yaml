@@ -31,10 +31,15 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
     side_regrasp_categories: [spray_bottle]  # the can's shifted grasps missed it on the table in 3 of 4
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate
+    max_evaluations: 4000     # the same budget in candidates tried, for deterministic runs (the lockstep clock):
+                              # a search that never stops early tries ~4000 in 1 s (training scenes, idle core)
   plan_handover:
     n_transforms: 64                 # T_j per supportive grasp: 24 left the white bottle infeasible in 2 of 8 seeds
     max_seconds: 0.25                # return the best handover so far after 0.25 s: over the planning bench's 11 found
                                      # scenes the same grasp and cost as the full search, which took up to 0.85 s
+    max_evaluations: 600             # the same budget in candidates T_j, for deterministic runs (the lockstep clock): the
+                                     # spray bottle's searches take ~2300/s, 575 and 942 when 0.25 s ended two (training
+                                     # scenes, 64 T_j per grasp, idle core)
     min_functional_distance_m: 0.08  # keep the supportive gripper off the trigger / handle the right hand takes
     object_up_tolerance_deg: 30.0    # hand the object over upright, as the functional grasp was made and tested
     palm_facing_world: [0.0, 1.0, 0.0]  # half the upright samples turn the right palm toward the robot's left
@@ -73,6 +78,8 @@ categories:                   # per-category overrides on top of skills: {catego
     plan_handover:
       n_transforms: 160              # with the check, 64 left S = 0, 1, 12, 15 handover_infeasible; 160: 2 of them
                                      # functional (0.22 s for one search against 0.07-0.10)
+      max_evaluations: 1000          # 160 T_j per grasp: ~4100 candidates/s, 887-1440 when 0.25 s ended three searches
+                                     # (training scenes, idle core)
       closed_hand_check: true        # the right fingers closed around the handle keep off the left gripper: with the new
                                      # can grasp alone (S = 12..15) the 3 right-hand closes whose fingers met the left
                                      # gripper's lost the can, the 3 that did not held it; with the check S = 12..17

@@ -28,7 +28,7 @@ class Kinematics:
 
     model: Any
     collision: Any
-    points_key: int | None = None
+    points: np.ndarray | None = None  # the static points the collision model holds (kept: compared by identity)
 
 
 SEE_THROUGH_M = 0.03  # a depth reading this far behind an expected surface point sees through it
@@ -55,11 +55,12 @@ def kinematics(ctx: SkillContext) -> Kinematics:
 
 
 def set_obstacles(kin: Kinematics, points_world: np.ndarray | None) -> None:
-    """Observed points as static obstacles (EDT rebuilt only when they change)."""
-    key = None if points_world is None else id(points_world)
-    if key != kin.points_key:
+    """Observed points as static obstacles (EDT rebuilt only when another array is given). The array itself is
+    kept and compared by identity: an ``id`` alone could be reused by a new array once the old one is freed, and
+    which obstacles a search sees would then depend on memory reuse."""
+    if points_world is not kin.points:
         kin.collision.set_static_points(points_world)
-        kin.points_key = key
+        kin.points = points_world
 
 
 def translation(xyz: Any) -> np.ndarray:
@@ -318,9 +319,10 @@ def plan_joints(ctx: SkillContext, goal: dict[str, float], what: str, allowed: t
     if fix_start_rad > 0:
         params = dataclasses.replace(params, fix_start_rad=fix_start_rad)
     result = plan_motion(kin.collision, start, q_goal, groups, params, allowed=allowed,
-                         rng=np.random.default_rng(int(ctx.rng.integers(1 << 30))))
-    if not result.found:
-        return Failed("motion_plan_failed", f"{what}: {result.reason}", {"seconds": result.seconds})
+                         rng=np.random.default_rng(int(ctx.rng.integers(1 << 30))), deterministic=ctx.deterministic)
+    if not result.found:  # deterministic: the record holds the search's work, not its (machine-dependent) seconds
+        evidence = {"checks": result.checks} if ctx.deterministic else {"seconds": result.seconds}
+        return Failed("motion_plan_failed", f"{what}: {result.reason}", evidence)
     return result
 
 
@@ -480,7 +482,19 @@ def squeeze_left(ctx: SkillContext) -> Any:
 
 
 def wait_robot_time(ctx: SkillContext, seconds: float, wall_timeout_s: float = 3.0) -> None:
-    """Return once ``seconds`` of robot time have passed (joint-state stamps), or after ``wall_timeout_s``."""
+    """Return once ``seconds`` of robot time have passed (joint-state stamps), or after ``wall_timeout_s``.
+
+    Under the lockstep clock robot time passes only while the robot does something, so the arms hold where
+    they stand for ``seconds`` (a goal that keeps the measured positions)."""
+    if ctx.deterministic:
+        from drivers.types import TrajectoryData
+
+        state = ctx.client.joint_state()
+        arms = [n for g in ("left_arm", "right_arm") for n in ctx.robot.groups[g]]
+        q = state.as_dict()
+        ctx.client.execute(TrajectoryData(tuple(arms), np.array([float(seconds)]),
+                                          np.array([[q[n] for n in arms]]), None))
+        return
     t_end = ctx.client.joint_state().stamp_s + seconds
     wall_end = time.monotonic() + wall_timeout_s
     while ctx.client.joint_state().stamp_s < t_end and time.monotonic() < wall_end:

@@ -130,7 +130,7 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
         if isinstance(outcome, Done):
             for key, value in outcome.outputs.items():
                 self.bb.set(key, value, overwrite=True)
-            self.feedback_message = outcome.feedback or f"done in {seconds:.2f} s"
+            self.feedback_message = outcome.feedback or "done"  # its seconds are in the stage timings
             return Status.SUCCESS
         self.fail(outcome.cause, outcome.message, outcome.evidence)
         return Status.FAILURE

@@ -41,7 +41,8 @@ class Observe(SkillBehaviour):
         kin.collision.set_held_object(radius, (executed["T_ee_object"] @ np.append(center_object, 1.0))[:3])
         params = ctx.tree.skill_params("observe", ViewPoseParams)
         view = compute_view_pose(kin.collision, actions.measured_q(ctx), params, skip=inputs["view_index"],
-                                 rng=np.random.default_rng(int(ctx.rng.integers(1 << 30))))
+                                 rng=np.random.default_rng(int(ctx.rng.integers(1 << 30))),
+                                 deterministic=ctx.deterministic)
         components = {"observation_pose_computation": view.seconds}
         if not view.found:
             kin.collision.set_held_object(None)

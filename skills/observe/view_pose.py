@@ -53,7 +53,12 @@ class ViewPoseParams:
         tilt_azimuths: tilt directions per non-zero tilt.
         roll_step_deg: roll sampling about the approach axis [deg].
         tilt_weight_m_per_rad: converts tilt into the distance used for ranking [m/rad].
-        max_seconds: compute budget; the search stops (not found) when it is spent [s].
+        max_seconds: compute budget; the search stops (not found) when it is spent; the budget unless the
+            search is deterministic [s].
+        max_evaluations: the budget of a deterministic search (the lockstep clock): it stops (not found)
+            after this many candidates tried (``ViewPoseResult.candidates_tried``); the seconds are not
+            looked at then. 900 is about what a search that never stops early tries in ``max_seconds``
+            (median 935 on the training scenes, one otherwise idle core).
         ik: numeric IK parameters (few seeds: most candidates differ only slightly).
         family_search: one closed-form arm configuration per family, the rolls by the last
             joint (module doc); False (or an arm that is not S-R-S): one numeric IK per
@@ -70,6 +75,7 @@ class ViewPoseParams:
     roll_step_deg: float = 30.0
     tilt_weight_m_per_rad: float = 0.2
     max_seconds: float = 0.2
+    max_evaluations: int = 900
     ik: IkParams = field(default_factory=lambda: IkParams(n_seeds=2, max_iters=20))
     family_search: bool = True
 
@@ -78,6 +84,9 @@ class ViewPoseParams:
             raise InvalidInput(f"approach_sign must be -1 or 1, got {self.approach_sign}")
         if self.d_min_m <= 0 or self.offset_m < 0 or self.roll_step_deg <= 0 or self.tilt_azimuths < 1:
             raise InvalidInput("ViewPoseParams: d_min_m > 0, offset_m >= 0, roll_step_deg > 0, tilt_azimuths >= 1")
+        if not self.max_seconds > 0 or self.max_evaluations < 1:
+            raise InvalidInput(f"ViewPoseParams: max_seconds > 0 and max_evaluations >= 1, got {self.max_seconds}, "
+                               f"{self.max_evaluations}")
         if self.d_min_m + self.offset_m + min(self.depth_offsets_m) < self.d_min_m - 1e-9:
             raise InvalidInput("ViewPoseParams: depth offsets would bring the object closer than d_min_m")
 
@@ -172,7 +181,7 @@ def _excluded(T: np.ndarray, exclude: Sequence[np.ndarray], radius_m: float, ang
 def compute_view_pose(cm: CollisionModel, q_current: FullConfig, params: ViewPoseParams | None = None,
                       skip: int = 0, exclude: Sequence[np.ndarray] = (), exclude_radius_m: float = 0.03,
                       exclude_angle_deg: float = 20.0, allowed: Sequence[AllowedContact] = (),
-                      rng: np.random.Generator | None = None) -> ViewPoseResult:
+                      rng: np.random.Generator | None = None, deterministic: bool = False) -> ViewPoseResult:
     """Find the feasible left-gripper pose closest to the canonical view pose f_o.
 
     Args:
@@ -186,6 +195,8 @@ def compute_view_pose(cm: CollisionModel, q_current: FullConfig, params: ViewPos
         exclude_radius_m / exclude_angle_deg: the exclusion neighbourhood [m] / [deg].
         allowed: allowed contacts for the collision checks.
         rng: random generator for IK seeds (default seeded: deterministic).
+        deterministic: the budget is ``params.max_evaluations`` candidates, not ``params.max_seconds`` (the
+            lockstep clock: the same inputs give the same pose, or the same failure, on any machine).
 
     Returns:
         ViewPoseResult (``found=False`` with a reason when no candidate is feasible in budget).
@@ -219,8 +230,10 @@ def compute_view_pose(cm: CollisionModel, q_current: FullConfig, params: ViewPos
     chunk = 64  # candidate poses and the held object's pre-check are computed this many at a time
     T_chunk, held_ok = np.zeros((0, 4, 4)), np.zeros(0, dtype=bool)
     for k, (cost, fam) in enumerate(zip(costs.tolist(), family.tolist(), strict=True)):
-        if time.perf_counter() - t0 > p.max_seconds:
-            return ViewPoseResult(False, T_fo, np.zeros(0), f"no feasible view pose within {p.max_seconds:.2f} s "
+        spent = tried >= p.max_evaluations if deterministic else time.perf_counter() - t0 > p.max_seconds
+        if spent:
+            budget = f"{p.max_evaluations} candidates" if deterministic else f"{p.max_seconds:.2f} s"
+            return ViewPoseResult(False, T_fo, np.zeros(0), f"no feasible view pose within {budget} "
                                   f"({tried} candidates tried)", time.perf_counter() - t0, tried, T_fo,
                                   ik_solves=solves + (search.solves if search else 0))
         if k % chunk == 0:

@@ -66,6 +66,8 @@ class _Search:
     srs: dict[str, SrsArm | None] = field(default_factory=dict)  # closed-form IK geometry per arm (None: DLS)
     right_closed: list[tuple[int, float]] = field(default_factory=list)  # (full-q index, closed target) per finger
     deadline: float = math.inf  # perf_counter time after which a search with an incumbent returns it
+    max_candidates: float = math.inf  # candidates T_j after which a search with an incumbent returns it
+    n_candidates: int = 0  # candidates T_j taken
     budget_hit: bool = False
 
 
@@ -130,8 +132,9 @@ def _closed_hand_free(s: _Search, q_full: np.ndarray, touch: Sequence[AllowedCon
 def _make_search(robot: RobotModel, collision: CollisionModel, params: HandoverParams,
                  rng: np.random.Generator | None, q_base: np.ndarray | None, object_radius_m: float | None,
                  object_center_world: np.ndarray | None, object_points_world: np.ndarray | None,
-                 t0: float) -> _Search:
-    """The search's state; its budget (``params.max_seconds``) counts from ``t0`` (``time.perf_counter``)."""
+                 t0: float, deterministic: bool = False) -> _Search:
+    """The search's state; its budget is ``params.max_seconds`` from ``t0`` (``time.perf_counter``), or, when
+    ``deterministic``, ``params.max_evaluations`` candidates."""
     q_full = robot.full_q(q_base)
     rng = rng if rng is not None else np.random.default_rng(params.seed)
     points, pad = None, 0.0
@@ -159,7 +162,8 @@ def _make_search(robot: RobotModel, collision: CollisionModel, params: HandoverP
         np.concatenate([robot.upper[left], robot.upper[right]]),
         dict.fromkeys(REJECT_KEYS, 0), points, pad,
         srs={arm: srs_arm(robot, arm, robot.default_frame(arm), q_full) for arm in ("left", "right")},
-        deadline=t0 + params.max_seconds if params.max_seconds is not None else math.inf)
+        deadline=t0 + params.max_seconds if params.max_seconds is not None and not deterministic else math.inf,
+        max_candidates=params.max_evaluations if params.max_evaluations is not None and deterministic else math.inf)
 
 
 def _held_points_collide(s: _Search, q_full: np.ndarray, T_world_ee: np.ndarray, T_world_palm: np.ndarray) -> bool:
@@ -293,9 +297,10 @@ def _search_transforms(s: _Search, index: int, T_q: np.ndarray, T_f: np.ndarray,
         solved_left[both] = batch_left.ok.any(axis=1)
     batch_right = _batch_ik(s, "right", f_ws, solved_left)
     for j, T_j in enumerate(transforms):
-        if best.T_j is not None and time.perf_counter() > s.deadline:
+        if best.T_j is not None and (s.n_candidates >= s.max_candidates or time.perf_counter() > s.deadline):
             s.budget_hit = True
             return
+        s.n_candidates += 1
         q_w, f_w = q_ws[j], f_ws[j]
         if not reach_left[j]:
             s.rejected["reach_left"] += 1
@@ -340,11 +345,11 @@ def _plan(s: _Search, t0: float, best: _Best, T_world_object: np.ndarray | None,
     if best.T_j is None:
         reason = f"{HANDOVER_INFEASIBLE}: {why_none}; rejected {rejected or 'nothing'}"
         return HandoverPlan(False, None, None, None, None, 1.0, -1, None, None, None, None, reason, rejected,
-                            s.n_evaluated, seconds)
+                            s.n_evaluated, seconds, n_candidates=s.n_candidates)
     T_obj = best.T_j @ T_world_object if T_world_object is not None else None
     q_grasp, q_pre = grasp_joints.get(best.index, (None, None))
     return HandoverPlan(True, best.T_q, best.T_f, best.q_left, best.q_right, best.cost, best.index, best.T_j, T_obj,
-                        q_grasp, q_pre, "", rejected, s.n_evaluated, seconds, s.budget_hit)
+                        q_grasp, q_pre, "", rejected, s.n_evaluated, seconds, s.budget_hit, s.n_candidates)
 
 
 def _upright(rng: np.random.Generator, params: HandoverParams, T_world_object: np.ndarray | None,
@@ -394,7 +399,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
                   functional_point_world: np.ndarray | None = None,
                   functional_pregrasp_offset_m: Sequence[float] | None = None,
                   right_hand_closed: Mapping[str, float] | None = None,
-                  left_hand: LeftFingers | None = None) -> HandoverPlan:
+                  left_hand: LeftFingers | None = None, deterministic: bool = False) -> HandoverPlan:
     """Algorithm 1: the best handover h* = (q*, f*) over supportive grasps and sampled T_j.
 
     Args:
@@ -425,6 +430,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
             are checked with the fingers it comes down with (the SupportiveGrasp leaf's preshape); None: the
             left fingers of ``q_base``. The handover candidates keep the fingers of ``q_base`` (at planning
             time: open, as the left hand opens at the handover to let go).
+        deterministic: the budget is ``params.max_evaluations`` candidates, not ``params.max_seconds`` (the
+            lockstep clock: the same inputs and seed give the same plan on any machine).
 
     Returns:
         HandoverPlan; ``found=False`` with reason ``handover_infeasible: ...`` and rejection
@@ -441,7 +448,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     centroid = None if object_points_world is None else np.asarray(object_points_world, float).reshape(-1, 3).mean(0)
     grasp_costs = _grasp_costs(grasps, params.quality_weight, params.centre_weight, centroid)
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
-                     object_points_world, t0)
+                     object_points_world, t0, deterministic)
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
     s.right_closed = _closed_right(robot, right_hand_closed)
     best = _Best()
@@ -487,7 +494,8 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
                       q_ref_right: np.ndarray | None = None,
                       object_points_world: np.ndarray | None = None,
                       functional_pregrasp_offset_m: Sequence[float] | None = None,
-                      right_hand_closed: Mapping[str, float] | None = None) -> HandoverPlan:
+                      right_hand_closed: Mapping[str, float] | None = None,
+                      deterministic: bool = False) -> HandoverPlan:
     """Algorithm 1 with the supportive grasp fixed (the object is already in the left hand).
 
     Searches only T_j: identity first, then ``n_local`` transforms near it, then
@@ -502,7 +510,7 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
         q_base, object_points_world: as in :func:`plan_handover` (object pose, sphere and
             points at ``T_world_grasp``; ``q_base`` with the left fingers as they hold the object).
         q_ref_left, q_ref_right: (7,) IK references (e.g. the current arm joints) [rad].
-        functional_pregrasp_offset_m, right_hand_closed: as in :func:`plan_handover`.
+        functional_pregrasp_offset_m, right_hand_closed, deterministic: as in :func:`plan_handover`.
     """
     t0 = time.perf_counter()
     params = params or HandoverParams()
@@ -510,7 +518,7 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
     T_f = _pose(T_world_functional, "T_world_functional")
     T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
     s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
-                     object_points_world, t0)
+                     object_points_world, t0, deterministic)
     s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
     s.right_closed = _closed_right(robot, right_hand_closed)
     best = _Best()

@@ -38,7 +38,8 @@ class PlanHandover(SkillBehaviour):
                              right_hand_closed=closed_hand_check_targets(params, ctx.category.grasp.open_map(),
                                                                          ctx.category.grasp.closed_map()),
                              left_hand=left_fingers(params, kin.model,
-                                                    ctx.tree.skill_params("sample", SampleParams).finger_thickness_m))
+                                                    ctx.tree.skill_params("sample", SampleParams).finger_thickness_m),
+                             deterministic=ctx.deterministic)
         components = {"handover_pose_computation": plan.seconds}
         if not plan.found:
             return Failed("handover_infeasible", plan.reason, {"rejected": plan.rejected,

@@ -79,7 +79,12 @@ class HandoverParams:
             wide as the grasp needs, where the sampler says so); false: as measured at planning time (open).
         max_seconds: an anytime bound: once a feasible handover is found and this much time has passed, the
             search returns the best so far (``HandoverPlan.budget_hit``); a search that has found none goes on
-            to its end. None: Algorithm 1's early stop (``c_stop``) only [s].
+            to its end. None: Algorithm 1's early stop (``c_stop``) only. The bound unless the search is
+            deterministic [s].
+        max_evaluations: the same bound for a deterministic search (the lockstep clock): once a feasible
+            handover is found and this many candidates T_j have been taken (``HandoverPlan.n_candidates``, over
+            all supportive grasps, each whether rejected by reach, IK or collision or costed), the search returns
+            the best so far; None: no bound. The seconds are not looked at then.
         seed: seed of the transform sampler and the IK seeds.
     """
 
@@ -111,6 +116,7 @@ class HandoverParams:
     closed_hand_fraction: float = 1.0
     left_hand_fingers: bool = True
     max_seconds: float | None = None
+    max_evaluations: int | None = None
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -119,6 +125,8 @@ class HandoverParams:
                 raise InvalidInput(f"HandoverParams.{name} must be >= 0, got {getattr(self, name)}")
         if self.max_seconds is not None and not (self.max_seconds > 0 and math.isfinite(self.max_seconds)):
             raise InvalidInput(f"HandoverParams.max_seconds must be > 0 (or null), got {self.max_seconds}")
+        if self.max_evaluations is not None and not int(self.max_evaluations) >= 1:
+            raise InvalidInput(f"HandoverParams.max_evaluations must be >= 1 (or null), got {self.max_evaluations}")
         if not 0.0 <= self.closed_hand_fraction <= 1.0:
             raise InvalidInput(f"HandoverParams.closed_hand_fraction must lie in [0, 1], got "
                                f"{self.closed_hand_fraction}")
@@ -165,7 +173,9 @@ class HandoverPlan:
         rejected: counts of rejected grasps/candidates by why (keys in ``REJECT_KEYS``).
         n_evaluated: handover candidates that reached the cost.
         seconds: wall-clock compute [s].
-        budget_hit: the search stopped at ``HandoverParams.max_seconds`` with the best handover so far.
+        budget_hit: the search stopped at its budget with the best handover so far (``HandoverParams.max_seconds``,
+            or ``max_evaluations`` when deterministic).
+        n_candidates: candidates T_j taken (the unit of ``HandoverParams.max_evaluations``).
     """
 
     found: bool
@@ -184,6 +194,7 @@ class HandoverPlan:
     n_evaluated: int = 0
     seconds: float = 0.0
     budget_hit: bool = False
+    n_candidates: int = 0
 
 
 def closed_hand_check_targets(params: HandoverParams, open_targets: Mapping[str, float],

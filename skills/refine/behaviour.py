@@ -99,7 +99,7 @@ class Refine(SkillBehaviour):
                                       q_base=q_full,
                                       q_ref_left=plan.q_left, q_ref_right=plan.q_right,
                                       functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m,
-                                      right_hand_closed=closed_fingers)
+                                      right_hand_closed=closed_fingers, deterministic=ctx.deterministic)
         components["handover_pose_computation"] = replanned.seconds
         if not replanned.found:
             return Failed("handover_infeasible", f"after in-hand correction: {why_not}{replanned.reason}",

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
+from typing import cast
+
 import numpy as np
 import pytest
-from problems import MODEL, left_arm_at, tool_down
+from problems import CFG, MODEL, left_arm_at, tool_down
 
+from skills.errors import InvalidInput
 from skills.kinematics.collision import CollisionModel, CollisionParams
 from skills.kinematics.distance_field import GridSpec
+from skills.kinematics.model import RobotModel
 from skills.motion.cartesian import linear_approach
-from skills.motion.planner import PlannerParams, plan_motion
+from skills.motion.planner import PlannerParams, PlanResult, plan_motion
 from skills.motion.resolution import joint_resolution
 
 GRID = GridSpec((0.2, -0.5, 0.7), (0.9, 0.7, 1.3), 0.01)
@@ -17,13 +22,17 @@ GRID = GridSpec((0.2, -0.5, 0.7), (0.9, 0.7, 1.3), 0.01)
 
 
 
-@pytest.fixture(scope="module")
-def post_world() -> CollisionModel:
+def _post_world(model: RobotModel = MODEL) -> CollisionModel:
     """The table plus a post of observed points between two gripper poses above it."""
-    cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
+    cm = CollisionModel(model, params=CollisionParams(grid=GRID))
     post = np.mgrid[0.50:0.60:0.01, 0.15:0.20:0.01, 0.75:1.05:0.01].reshape(3, -1).T
     cm.set_static_points(post)
     return cm
+
+
+@pytest.fixture(scope="module")
+def post_world() -> CollisionModel:
+    return _post_world()
 
 
 def _dense_check(cm: CollisionModel, q_base: np.ndarray, idx: np.ndarray, path: np.ndarray,
@@ -183,3 +192,115 @@ def test_a_lift_where_tracking_ik_stalls_near_a_joint_limit_is_found_with_the_el
         if stalled == 2:
             break
     assert stalled == 2
+
+
+def test_a_plan_is_reproducible_from_its_seed_whatever_planned_before_or_beside_it(post_world: CollisionModel) -> None:
+    """Each search re-seeds OMPL from the caller's generator: the same seed gives the same path after other
+    plans in the process (other seeds, another problem), and while another thread starts a search in the middle
+    of it (each thread with its own robot and collision model, as the skills' workers have)."""
+    import threading
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    qa, qb = left_arm_at([0.55, 0.40, 0.95]), left_arm_at([0.55, -0.05, 0.95])
+
+    def plan(cm: CollisionModel, seed: int, goal: np.ndarray = qb) -> PlanResult:
+        return plan_motion(cm, qa, goal, ("left_arm",), rng=np.random.default_rng(seed), deterministic=True)
+
+    first = plan(post_world, 0)
+    assert first.found and first.method == "rrt_connect" and first.checks > 0
+    other = plan(post_world, 1)
+    plan(post_world, 2, left_arm_at([0.55, 0.00, 1.00]))
+    again = plan(post_world, 0)
+    np.testing.assert_array_equal(again.path, first.path)
+    assert again.checks == first.checks
+    assert not np.array_equal(other.path, first.path)
+
+    inside = threading.Event()
+
+    class FirstCheckWaits:
+        """The collision model whose first ``is_free`` (OMPL's check of the start state, made before it draws
+        its sampler's seed) lets the other thread start its search and waits 0.2 s."""
+
+        def __init__(self, cm: CollisionModel) -> None:
+            self.cm = cm
+
+        def __getattr__(self, name: str) -> object:
+            return getattr(self.cm, name)
+
+        def is_free(self, q: np.ndarray, allowed: tuple = ()) -> bool:
+            if not inside.is_set():
+                inside.set()
+                time.sleep(0.2)
+            return self.cm.is_free(q, allowed)
+
+    slowed = cast(CollisionModel, FirstCheckWaits(_post_world(RobotModel.from_config(CFG))))
+    beside_world = _post_world(RobotModel.from_config(CFG))
+
+    def beside() -> PlanResult:
+        assert inside.wait(60.0)
+        return plan(beside_world, 1)
+
+    with ThreadPoolExecutor(2) as pool:
+        interrupted, started = pool.submit(plan, slowed, 0), pool.submit(beside)
+        np.testing.assert_array_equal(interrupted.result().path, first.path)
+        np.testing.assert_array_equal(started.result().path, other.path)
+
+
+def test_a_deterministic_search_stops_at_its_validity_check_budget(post_world: CollisionModel) -> None:
+    """``max_checks`` bounds each attempt (checked at each RRT-Connect iteration), not the seconds: the same
+    seed fails the same way twice with a small budget, and with the default one finds the path a timed search
+    from that seed finds (the budget decides only where the search stops)."""
+    qa, qb = left_arm_at([0.55, 0.40, 0.95]), left_arm_at([0.55, -0.05, 0.95])
+    small = PlannerParams(max_checks=100, timeout_s=1e-9)  # the seconds are not looked at
+
+    def plan(params: PlannerParams) -> PlanResult:
+        return plan_motion(post_world, qa, qb, ("left_arm",), params, rng=np.random.default_rng(1),
+                           deterministic=True)
+
+    short, short_again = plan(small), plan(small)
+    assert not short.found and "RRT-Connect found no path in 100 validity checks" in short.reason
+    assert short.checks >= 2 * 100  # both attempts ran to their budget ...
+    assert short.checks < PlannerParams().max_checks  # ... and stopped there
+    assert (short_again.reason, short_again.checks) == (short.reason, short.checks)
+    full = plan(dataclasses.replace(small, max_checks=PlannerParams().max_checks))
+    assert full.found and full.checks > short.checks
+    timed = plan_motion(post_world, qa, qb, ("left_arm",), PlannerParams(timeout_s=60.0), rng=np.random.default_rng(1))
+    np.testing.assert_array_equal(timed.path, full.path)
+    with pytest.raises(InvalidInput, match="max_checks"):
+        PlannerParams(max_checks=0)
+    with pytest.raises(InvalidInput, match="simplify_checks"):
+        PlannerParams(simplify_checks=-1)
+
+
+def test_a_deterministic_full_simplification_is_bounded_by_checks_and_reproducible(post_world: CollisionModel) -> None:
+    """``simplify_checks``: OMPL's full simplify after the shortcuts, stopped on validity checks (its seconds,
+    ``simplify_s``, are not used then); the same seed gives the same simplified path."""
+    qa, qb = left_arm_at([0.55, 0.40, 0.95]), left_arm_at([0.55, -0.05, 0.95])
+    plain = plan_motion(post_world, qa, qb, ("left_arm",), rng=np.random.default_rng(0), deterministic=True)
+    params = PlannerParams(simplify_checks=300, simplify_s=1e-9)
+    a = plan_motion(post_world, qa, qb, ("left_arm",), params, rng=np.random.default_rng(0), deterministic=True)
+    b = plan_motion(post_world, qa, qb, ("left_arm",), params, rng=np.random.default_rng(0), deterministic=True)
+    assert a.found and a.checks >= plain.checks + 300
+    np.testing.assert_array_equal(a.path, b.path)
+    assert a.checks == b.checks
+
+
+def test_a_deterministic_search_ends_on_a_goal_its_checker_refuses(post_world: CollisionModel) -> None:
+    """RRT-Connect waits for goal samples when its goal is invalid (a timer ends that wait); a search counted in
+    validity checks ends it too, once its termination test sees no new check for ``STALLED_CALLS`` tests."""
+    from skills.motion.planner import _rrt_connect
+
+    class RefusingGoal:
+        def __init__(self, cm: CollisionModel, q_goal: np.ndarray) -> None:
+            self.cm, self.q_goal = cm, q_goal
+
+        def is_free(self, q: np.ndarray, allowed: tuple = ()) -> bool:
+            return self.cm.is_free(q, allowed) and not np.allclose(q, self.q_goal)
+
+    qa, qb = left_arm_at([0.55, 0.40, 0.95]), left_arm_at([0.55, -0.05, 0.95])
+    idx = MODEL.group_indices("left")
+    refusing = cast(CollisionModel, RefusingGoal(post_world, qb))  # the planner calls its is_free only
+    path, why, checks = _rrt_connect(refusing, qa, idx, qa[idx], qb[idx], MODEL.lower[idx], MODEL.upper[idx], 0.05,
+                                     PlannerParams(), (), 1, deterministic=True)
+    assert path is None and "no path" in why and 0 < checks < PlannerParams().max_checks

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -97,6 +98,31 @@ def test_bad_parameters_raise() -> None:
         ViewPoseParams(approach_sign=0)
     with pytest.raises(InvalidInput):
         ViewPoseParams(depth_offsets_m=(-0.2,))
+    with pytest.raises(InvalidInput, match="max_evaluations"):
+        ViewPoseParams(max_evaluations=0)
+
+
+def test_a_deterministic_search_stops_after_its_evaluation_budget(cm: CollisionModel) -> None:
+    """``max_evaluations`` (deterministic): the search gives up after that many candidates tried, whatever the
+    seconds (a budget of 1 ns would end a timed search before its first candidate); the same inputs give the same
+    pose, or the same failure, twice."""
+    q = _holding()
+    params = ViewPoseParams(max_evaluations=50, max_seconds=1e-9)
+    timed = compute_view_pose(cm, q, params, skip=10**6)
+    assert not timed.found and timed.candidates_tried == 0
+    spent = compute_view_pose(cm, q, params, skip=10**6, deterministic=True)  # never satisfied: runs to its budget
+    assert not spent.found and spent.candidates_tried == 50 and "within 50 candidates" in spent.reason
+    again = compute_view_pose(cm, q, params, skip=10**6, deterministic=True)
+    assert (again.candidates_tried, again.reason, again.ik_solves) == (spent.candidates_tried, spent.reason,
+                                                                      spent.ik_solves)
+    first = compute_view_pose(cm, q, ViewPoseParams(max_seconds=60.0))
+    assert first.found and first.candidates_tried > 1
+    enough = dataclasses.replace(params, max_evaluations=first.candidates_tried)  # the first feasible is the last
+    found = compute_view_pose(cm, q, enough, deterministic=True)
+    assert found.found and found.candidates_tried == first.candidates_tried
+    np.testing.assert_array_equal(found.q_left, first.q_left)
+    short = dataclasses.replace(params, max_evaluations=first.candidates_tried - 1)
+    assert not compute_view_pose(cm, q, short, deterministic=True).found
 
 
 @pytest.mark.parametrize(("radius", "centre"), [(0.08, (0.0, 0.0, 0.03)), (0.12, (0.0, 0.0, 0.06)),

@@ -411,3 +411,47 @@ def test_the_time_budget_returns_the_first_handover_found(scene, robot, collisio
     assert not ample.budget_hit and ample.n_evaluated == plan.n_evaluated and np.allclose(ample.q_star, plan.q_star)
     with pytest.raises(InvalidInput, match="max_seconds"):
         HandoverParams(max_seconds=0.0)
+
+
+def test_a_deterministic_search_stops_at_its_evaluation_budget_with_the_same_plan(scene, robot, collision, plan):
+    """``max_evaluations`` (deterministic): once a feasible handover is found and that many candidates T_j have
+    been taken, the search returns the best so far; the seconds are not looked at, so the plan is the same on
+    any machine, twice over, and with a budget it never reaches it is Algorithm 1's."""
+    mesh, grasps, T_obj, f = scene
+
+    def with_budget(evaluations):
+        params = HandoverParams(seed=0, max_evaluations=evaluations, max_seconds=1e-6)
+        return plan_handover(grasps, f, robot, collision, params, T_world_object=T_obj,
+                             object_points_world=mesh.vertices, deterministic=True)
+
+    first = with_budget(1)  # the first feasible handover, returned at the next candidate
+    assert first.found and first.budget_hit and first.n_evaluated == 1
+    assert plan.n_candidates > first.n_candidates + 10 and not plan.budget_hit
+    budget = first.n_candidates + 10
+    spent, again = with_budget(budget), with_budget(budget)
+    assert spent.found and spent.budget_hit and spent.n_candidates == budget
+    assert spent.cost <= first.cost and spent.cost >= plan.cost
+    assert (again.grasp_index, again.cost, again.n_candidates, again.rejected) == \
+        (spent.grasp_index, spent.cost, spent.n_candidates, spent.rejected)
+    np.testing.assert_array_equal(again.T_j, spent.T_j)
+    np.testing.assert_array_equal(again.q_left, spent.q_left)
+    ample = with_budget(10**6)
+    assert not ample.budget_hit and ample.n_candidates == plan.n_candidates and ample.cost == plan.cost
+    np.testing.assert_array_equal(ample.T_j, plan.T_j)
+    with pytest.raises(InvalidInput, match="max_evaluations"):
+        HandoverParams(max_evaluations=0)
+
+
+def test_a_deterministic_replan_stops_at_its_evaluation_budget(plan, scene, robot, collision):
+    mesh, grasps, T_obj, f = scene
+    q = grasps[plan.grasp_index].T_world_grasp
+
+    def replan(evaluations):
+        return replan_from_grasp(q, f, robot, collision, HandoverParams(seed=1, max_evaluations=evaluations,
+                                                                        max_seconds=1e-6),
+                                 T_world_object=T_obj, object_points_world=mesh.vertices, deterministic=True)
+
+    first, again = replan(1), replan(1)
+    assert first.found and first.budget_hit and first.n_evaluated == 1
+    assert (again.cost, again.n_candidates) == (first.cost, first.n_candidates)
+    np.testing.assert_array_equal(again.T_j, first.T_j)
