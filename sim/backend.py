@@ -66,10 +66,12 @@ class SimBackend:
             self.trace = GroundTruthTrace(self, debug_trace, images=debug_trace_images)
 
     def _attach_robot(self) -> None:
+        """Take the world's (new) robot and give it hand controllers with the parameters the hands had."""
         self.robot = self.world.robot
-        supportive = HandParams(release_lag_rad=SUPPORTIVE_RELEASE_LAG_RAD)
-        self.hands = {"left": HandController(self.robot, "left", supportive),
-                      "right": HandController(self.robot, "right")}
+        hands = getattr(self, "hands", None)
+        params = ({side: hand.params for side, hand in hands.items()} if hands else
+                  {"left": HandParams(release_lag_rad=SUPPORTIVE_RELEASE_LAG_RAD), "right": HandParams()})
+        self.hands = {side: HandController(self.robot, side, params[side]) for side in ("left", "right")}
 
     # ---- protocol: robot ------------------------------------------------------------------
     def joint_names(self) -> tuple[str, ...]:
