@@ -207,8 +207,8 @@ def run_paper(specs: list[paper.PaperTrial], workers: int | None, ray: str | Non
 
 def same_runs(a: list[dict[str, Any]], b: list[dict[str, Any]]) -> None:
     assert [{k: r[k] for k in COMPARED} for r in a] == [{k: r[k] for k in COMPARED} for r in b]
-    for ra, rb in zip(a, b, strict=True):  # the object lies where the same reset put it
-        assert ra["functional_distance_m"] == pytest.approx(rb["functional_distance_m"], abs=1e-3)
+    for ra, rb in zip(a, b, strict=True):  # lockstep: the object lies exactly where the same run left it
+        assert ra["functional_distance_m"] == rb["functional_distance_m"]
 
 
 @pytest.fixture(scope="module")
