@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from skills.errors import ConfigError, InvalidInput
+from skills.errors import ConfigError, InvalidInput, check_mapping
 from skills.objects.instance import CATEGORIES, Instance, load_instance
 from skills.objects.provenance import Provenance, parse_provenance
 from skills.objects.splits import SPLITS
@@ -120,15 +120,7 @@ def pose_from_xyz_quat(xyz: np.ndarray, quat_xyzw: np.ndarray) -> np.ndarray:
 
 
 def _keys(where: str, data: Any, valid: set[str]) -> dict[str, Any]:
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where}: expected a mapping with keys {sorted(valid)}")
-    unknown = set(data) - valid
-    if unknown:
-        raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; valid keys: {sorted(valid)}")
-    missing = valid - set(data)
-    if missing:
-        raise ConfigError(f"{where}: missing key(s) {sorted(missing)}")
-    return data
+    return check_mapping(where, data, valid)
 
 
 def _array(where: str, value: Any, n: int) -> np.ndarray:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from skills.errors import ConfigError, InstanceError
+from skills.errors import ConfigError, InstanceError, check_mapping
 from skills.objects.provenance import Provenance, parse_provenance
 
 CATEGORIES = ("spray_bottle", "watering_can")
@@ -99,14 +99,7 @@ def load_instance(folder: str | Path, check_mesh: bool = True) -> Instance:
         data = yaml.safe_load(yml.read_text())
     except yaml.YAMLError as e:
         raise InstanceError(f"{yml}: malformed YAML: {str(e).splitlines()[0]}") from e
-    if not isinstance(data, dict):
-        raise InstanceError(f"{yml}: expected a mapping with keys {sorted(_REQUIRED)}")
-    unknown = set(data) - _REQUIRED - _OPTIONAL
-    if unknown:
-        raise InstanceError(f"{yml}: unknown key(s) {sorted(unknown)}; valid keys: {sorted(_REQUIRED | _OPTIONAL)}")
-    missing = _REQUIRED - set(data)
-    if missing:
-        raise InstanceError(f"{yml}: missing key(s) {sorted(missing)}")
+    data = check_mapping(str(yml), data, _REQUIRED, _OPTIONAL, InstanceError)
     category = str(data["category"])
     if category not in CATEGORIES:
         raise InstanceError(f"{yml}: unknown category {category!r}; valid categories: {', '.join(CATEGORIES)}")

@@ -26,7 +26,7 @@ from typing import Any
 
 import yaml
 
-from skills.errors import ConfigError
+from skills.errors import ConfigError, check_mapping
 from skills.objects.splits import SPLITS
 
 KEY = "provenance"
@@ -80,14 +80,7 @@ def parse_provenance(where: str, data: Any) -> Provenance:
         ConfigError: not a mapping, unknown or missing keys, a bad seed, an instance not named
             ``<split>/<name>`` with a known split, or parts' instances missing from the union.
     """
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where}: expected a mapping with keys {sorted(_REQUIRED)} (optional: {sorted(_OPTIONAL)})")
-    unknown = set(data) - _REQUIRED - _OPTIONAL
-    if unknown:
-        raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; valid keys: {sorted(_REQUIRED | _OPTIONAL)}")
-    missing = _REQUIRED - set(data)
-    if missing:
-        raise ConfigError(f"{where}: missing key(s) {sorted(missing)}")
+    data = check_mapping(where, data, _REQUIRED, _OPTIONAL)
     command = data["command"]
     if not isinstance(command, str) or not command.strip():
         raise ConfigError(f"{where}.command: expected the command line that made it, got {command!r}")
