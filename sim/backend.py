@@ -55,7 +55,7 @@ class SimBackend:
         self.object: SimObject | None = None
         self._traj: TrajectoryData | None = None
         self._traj_cols: list[int] = []
-        self._traj_t0 = 0.0
+        self._traj_step0 = 0  # the world's substep count when the trajectory began
         self._carry_s = 0.0
         self._disturbance: Any = None  # sim/disturb.py, stepped per substep while active
         self.robot.reset(self.config.home)
@@ -95,7 +95,7 @@ class SimBackend:
     def _substep(self) -> None:
         h = self.world.params.timestep_s
         if self._traj is not None:
-            t = self.world.time_s + h - self._traj_t0
+            t = (self.world.steps + 1 - self._traj_step0) * h  # counted in substeps: the same floats at any robot time
             q, dq = sample(self._traj, t)
             names = self._traj.joint_names
             self.robot.set_targets(dict(zip(names, q.tolist(), strict=True)),
@@ -136,7 +136,7 @@ class SimBackend:
         traj = TrajectoryData(names, times, np.clip(pos, lower, upper), vel)
         q_now = self.robot.targets()[self._traj_cols]
         self._traj = with_start(traj, q_now)
-        self._traj_t0 = self.world.time_s
+        self._traj_step0 = self.world.steps
         if self.trace is not None:
             self.trace.event("trajectory", joints=len(names), duration_s=round(float(times[-1]), 3),
                              groups=sorted({n.split("_")[0] for n in names}))
