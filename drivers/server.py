@@ -271,13 +271,13 @@ class DriverServer:
             if self.backend.trajectory_done():
                 err = self.backend.tracking_error()
                 worst = max(err.values(), default=0.0)
-                defer = not self._lockstep
+                signal_now = not self._lockstep  # lockstep: the reply waits for the settle
                 if worst <= self.params.tracking_tol:
-                    self._goals.finish(now, SUCCEEDED, tracking_error_max=worst, signal=defer)
+                    self._goals.finish(now, SUCCEEDED, tracking_error_max=worst, signal=signal_now)
                 else:
                     joint = max(err, key=lambda n: err[n])
                     self._goals.finish(now, ABORTED, "tracking",
-                                       f"{joint} ended {worst:.3g} rad from its goal", worst, signal=defer)
+                                       f"{joint} ended {worst:.3g} rad from its goal", worst, signal=signal_now)
                 if self._lockstep:
                     self._defer(self._goals.done_event(goal.goal_id))
             elif now > goal.deadline_s:
