@@ -203,16 +203,13 @@ class SimBackend:
         return bool(np.linalg.norm(v) < SETTLE_SPEED_MPS and np.linalg.norm(w) < 0.05)
 
     def settle(self, max_s: float = SETTLE_MAX_S) -> float:
-        """Step until the object rests (speed below 5 mm/s for 0.2 s) or ``max_s``; returns seconds."""
-        import pybullet as pb
-
+        """Step until the object rests (:meth:`object_at_rest` for 0.2 s) or ``max_s``; returns seconds."""
         still, t = 0.0, 0.0
         h = self.world.params.timestep_s
         while t < max_s and self.object is not None:
             self._substep()
             t += h
-            v, w = pb.getBaseVelocity(self.object.body, physicsClientId=self.world.client)
-            still = still + h if np.linalg.norm(v) < SETTLE_SPEED_MPS and np.linalg.norm(w) < 0.05 else 0.0
+            still = still + h if self.object_at_rest() else 0.0
             if still >= 0.2:
                 break
         return t
