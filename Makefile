@@ -32,7 +32,7 @@ bench: install
 
 lint: install
 	.venv/bin/ruff check .
-	.venv/bin/mypy executive skills trees drivers sim
+	.venv/bin/mypy core executive skills trees drivers sim
 
 clean:
 	rm -rf .venv runs .pytest_cache .mypy_cache .ruff_cache

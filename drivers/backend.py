@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from typing import Any, Protocol
 
+from core.robot_config import JointLimit
 from drivers.types import HandResult, JointStateData, RgbdFrame, TrajectoryData
-from skills.kinematics.robot_config import JointLimit
 
 
 class Backend(Protocol):

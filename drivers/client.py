@@ -20,6 +20,7 @@ from typing import Any, TypeVar
 import numpy as np
 import zenoh
 
+from core.robot_config import RobotConfig
 from drivers import codec
 from drivers.access import Credentials
 from drivers.clock import REALTIME
@@ -36,7 +37,6 @@ from drivers.errors import (
 from drivers.keys import CAPTURE_PARTS, Keys
 from drivers.types import HandResult, JointStateData, RgbdFrame, TrajectoryData
 from drivers.zconfig import DEFAULT_PORT, client_config, loopback, open_session
-from skills.kinematics.robot_config import RobotConfig
 
 log = logging.getLogger(__name__)
 T = TypeVar("T")

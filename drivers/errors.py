@@ -5,7 +5,7 @@ zenoh and rosbags errors are re-raised as these at the boundary (``raise ... fro
 
 from __future__ import annotations
 
-from skills.errors import InvalidInput, RegraspError
+from core.errors import InvalidInput, RegraspError
 
 ESTOP_PREFIX = "e-stop active"  # the driver's reply_err reasons of e-stop refusals start with this
 

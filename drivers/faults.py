@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 log = logging.getLogger(__name__)
 

@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from core.robot_config import JointLimit, RobotConfig
 from drivers.types import HandResult, JointStateData, RgbdFrame, TrajectoryData
-from skills.kinematics.robot_config import JointLimit, RobotConfig
 
 
 def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:

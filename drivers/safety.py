@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from core.robot_config import JointLimit
 from drivers.types import TrajectoryData
-from skills.kinematics.robot_config import JointLimit
 
 
 @dataclass(frozen=True)

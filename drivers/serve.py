@@ -19,12 +19,12 @@ from multiprocessing.synchronize import Event as MpEvent
 from pathlib import Path
 from typing import Any
 
+from core.robot_config import load_robot_config
 from drivers.errors import DriverError
 from drivers.faults import DriverFaults
 from drivers.server import DriverServer
 from drivers.server_params import ServerParams
 from drivers.zconfig import DEFAULT_PORT
-from skills.kinematics.robot_config import load_robot_config
 
 KINEMATIC = "drivers.kinematic_backend:KinematicBackend"
 

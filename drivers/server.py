@@ -26,6 +26,8 @@ from typing import Any
 import numpy as np
 import zenoh
 
+from core.errors import InvalidInput
+from core.robot_config import RobotConfig
 from drivers import codec
 from drivers.backend import Backend
 from drivers.clock import LOCKSTEP, REALTIME
@@ -39,8 +41,6 @@ from drivers.server_params import ServerParams
 from drivers.shm import ShmPool
 from drivers.types import TrajectoryData
 from drivers.zconfig import DEFAULT_PORT, loopback, open_session, router_config
-from skills.errors import InvalidInput
-from skills.kinematics.robot_config import RobotConfig
 
 log = logging.getLogger(__name__)
 SETTLE_STILL_S = 0.1  # lockstep: the scene at rest this long [s, robot time] ends the settle

@@ -18,7 +18,7 @@ import threading
 from collections.abc import Sequence
 from types import ModuleType
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 EXIT_OK, EXIT_TASK_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
 

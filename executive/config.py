@@ -1,137 +1,25 @@
-"""Tree configuration: YAML into frozen dataclasses; unknown keys are rejected with the valid ones."""
+"""Loading the tree configuration: ``config/trees/<tree>.yaml`` into a :class:`trees.config.TreeConfig`, its skill
+sections checked against the skills' parameter types and its calibrations against the category files."""
 
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TypeVar
 
-import yaml
-
-from skills.errors import ConfigError
-from skills.kinematics.robot_config import CONFIG_DIR
-from skills.objects.instance import CATEGORIES
+from core.errors import ConfigError
+from core.loader import build_dataclass, read_yaml
+from core.objects.instance import CATEGORIES
+from core.robot_config import CONFIG_DIR
+from trees.config import TreeConfig
 
 T = TypeVar("T")
-
-
-@dataclass(frozen=True)
-class Attempts:
-    """Attempt bounds of the retry branches (each >= 1)."""
-
-    replan: int = 2
-    perceive: int = 3
-    planning: int = 2
-    view: int = 3
-    handover: int = 3
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            if int(getattr(self, f.name)) < 1:
-                raise ConfigError(f"attempts.{f.name} must be >= 1, got {getattr(self, f.name)}")
-
-
-@dataclass(frozen=True)
-class TreeConfig:
-    """Executive-level knobs of a task tree.
-
-    Attributes:
-        tick_hz: tick rate [Hz].
-        timeout_s: wall-clock bound of one run [s].
-        workers: worker threads of the skill pool.
-        attempts: bounds of the retry branches.
-        n_cameras: virtual cameras of the first supportive-grasp sampling.
-        n_cameras_step: cameras added per planning retry.
-        direct: try the direct functional grasp from the table first.
-        skills: per-skill parameter overrides {skill: {param: value}}.
-        categories: per-category overrides on top of ``skills`` {category: {skill: {param: value}}}
-            (a category's shape decides some settings, e.g. which supportive grasps hold it); applied
-            by :meth:`for_category`.
-    """
-
-    tick_hz: float = 20.0
-    timeout_s: float = 900.0
-    workers: int = 2
-    attempts: Attempts = field(default_factory=Attempts)
-    n_cameras: int = 1
-    n_cameras_step: int = 2
-    direct: bool = True
-    skills: dict[str, dict[str, Any]] = field(default_factory=dict)
-    categories: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        if not self.tick_hz > 0:
-            raise ConfigError(f"tick_hz must be positive, got {self.tick_hz}")
-        if not self.timeout_s > 0:
-            raise ConfigError(f"timeout_s must be positive, got {self.timeout_s}")
-        if self.workers < 1:
-            raise ConfigError(f"workers must be >= 1, got {self.workers}")
-        _mapping(self.categories, "categories")
-        for where, overrides in self.override_sections():
-            for skill, values in _mapping(overrides, where).items():
-                _mapping(values, f"{where}.{skill}")
-        unknown = sorted(set(self.categories) - set(CATEGORIES))
-        if unknown:
-            raise ConfigError(f"categories: unknown categor{'y' if len(unknown) == 1 else 'ies'} {unknown}; "
-                              f"valid: {', '.join(CATEGORIES)}")
-
-    def override_sections(self) -> list[tuple[str, Any]]:
-        """``(name, {skill: {param: value}})`` of ``skills`` and of each category's overrides."""
-        return [("skills", self.skills), *((f"categories.{c}", o) for c, o in self.categories.items())]
-
-    def for_category(self, category: str) -> TreeConfig:
-        """This config with ``categories[category]``'s overrides merged into ``skills`` (per parameter)."""
-        extra = self.categories.get(category, {})
-        if not extra:
-            return self
-        merged = {skill: dict(values) for skill, values in self.skills.items()}
-        for skill, values in extra.items():
-            merged.setdefault(skill, {}).update(values)
-        return dataclasses.replace(self, skills=merged)
-
-    def skill_params(self, skill: str, params_type: type[T], **defaults: Any) -> T:
-        """Build ``params_type`` (a frozen dataclass) from defaults plus this config's overrides."""
-        return build_dataclass(params_type, {**defaults, **self.skills.get(skill, {})}, f"skills.{skill}")
-
-
-def _mapping(value: Any, where: str) -> dict[str, Any]:
-    if not isinstance(value, dict):
-        raise ConfigError(f"{where}: expected a mapping, got {type(value).__name__}")
-    return value
-
-
-def build_dataclass(cls: type[T], data: Any, section: str) -> T:
-    """Construct dataclass ``cls`` from a mapping; unknown keys raise ConfigError listing the valid ones."""
-    if not isinstance(data, dict):
-        raise ConfigError(f"{section}: expected a mapping, got {type(data).__name__}")
-    valid = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
-    unknown = sorted(set(data) - set(valid))
-    if unknown:
-        raise ConfigError(f"{section}: unknown key(s) {unknown}; valid keys: {sorted(valid)}")
-    kwargs = {}
-    for name, value in data.items():
-        f = valid[name]
-        if isinstance(f.type, type) and dataclasses.is_dataclass(f.type) and isinstance(value, dict):
-            value = build_dataclass(f.type, value, f"{section}.{name}")
-        elif name == "attempts" and isinstance(value, dict):
-            value = build_dataclass(Attempts, value, f"{section}.attempts")
-        kwargs[name] = value
-    try:
-        return cls(**kwargs)
-    except (TypeError, ValueError) as e:
-        raise ConfigError(f"{section}: {e}") from e
 
 
 def load_tree_config(path: str | Path | None = None, tree: str = "regrasp") -> TreeConfig:
     """Load ``config/trees/<tree>.yaml`` (or ``path``) into a TreeConfig."""
     path = Path(path) if path is not None else CONFIG_DIR / "trees" / f"{tree}.yaml"
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except OSError as e:
-        raise ConfigError(f"cannot read tree config {path}: {e.strerror}") from e
-    except yaml.YAMLError as e:
-        raise ConfigError(f"malformed YAML in {path}: {str(e).splitlines()[0]}") from e
+    data = read_yaml(path, "tree config") or {}
     cfg = build_dataclass(TreeConfig, data, str(path))
     check_skill_keys(cfg, str(path))
     check_calibrations(cfg, str(path))
@@ -145,7 +33,7 @@ def check_calibrations(cfg: TreeConfig, where: str) -> None:
     Raises:
         ConfigError: a calibration fitted for other settings.
     """
-    from skills.objects.category import load_category
+    from core.objects.category import load_category
     from skills.register.calibration import check_fitted_for, load_calibration
     from skills.register.params import ScaledRigidParams
 
@@ -157,8 +45,8 @@ def check_calibrations(cfg: TreeConfig, where: str) -> None:
 def skill_param_types() -> dict[str, type]:
     """The parameter dataclass that each ``skills`` section overrides (imported on demand: leaves import the
     executive)."""
-    from skills.grasp.behaviour import SupportiveGraspParams
-    from skills.handover.behaviour import HandoverLeafParams
+    from skills.grasp.params import SupportiveGraspParams
+    from skills.handover.params import HandoverLeafParams
     from skills.motion.planner import PlannerParams
     from skills.observe.view_pose import ViewPoseParams
     from skills.perceive.params import PerceiveParams

@@ -37,9 +37,10 @@ from typing import Any
 import numpy as np
 
 from drivers.clock import LOCKSTEP
-from executive.blackboard import actions, keys
-from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
 from executive.faults import REGISTRY, FaultInjector
+from skills.base import keys
+from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
+from skills.robot import motion
 
 KINEMATIC, STAND_IN = "kinematic", "stand-in"
 SETUPS = (KINEMATIC, STAND_IN)
@@ -121,12 +122,12 @@ class WireGrasp(SkillBehaviour):
         assert ctx is not None
         robot = ctx.robot
         efforts = robot.hand_preset("left", "max_effort_nm")
-        actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), efforts)
-        failure = actions.move_joints(ctx, toward_middle(ctx, "left", 0.15), cancel, "left arm to pregrasp")
+        motion.command_hand(ctx, "left", robot.hand_preset("left", "open"), efforts)
+        failure = motion.move_joints(ctx, toward_middle(ctx, "left", 0.15), cancel, "left arm to pregrasp")
         if failure:
             return failure
-        actions.command_hand(ctx, "left", robot.hand_preset("left", "closed"), efforts)
-        failure = actions.move_joints(ctx, toward_middle(ctx, "left", 0.25), cancel, "lift")
+        motion.command_hand(ctx, "left", robot.hand_preset("left", "closed"), efforts)
+        failure = motion.move_joints(ctx, toward_middle(ctx, "left", 0.25), cancel, "lift")
         return failure or Done(feedback="moved, closed, lifted")
 
 
@@ -139,7 +140,7 @@ class WireObserve(SkillBehaviour):
     def work(self, inputs: dict[str, Any], cancel: threading.Event) -> Outcome:
         ctx = self.context
         assert ctx is not None
-        failure = actions.move_joints(ctx, toward_middle(ctx, "left", 0.35), cancel, "to the view pose")
+        failure = motion.move_joints(ctx, toward_middle(ctx, "left", 0.35), cancel, "to the view pose")
         if failure:
             return failure
         return Done({keys.VIEW_FRAME: ctx.client.capture(ctx.robot.camera.name)}, feedback="view captured")
@@ -155,14 +156,14 @@ class WireHandover(SkillBehaviour):
         assert ctx is not None
         robot = ctx.robot
         goal = {**toward_middle(ctx, "left", 0.2), **toward_middle(ctx, "right", 0.2)}
-        failure = actions.move_joints(ctx, goal, cancel, "both arms to the handover pose")
+        failure = motion.move_joints(ctx, goal, cancel, "both arms to the handover pose")
         if failure:
             return failure
         right_closed = {n: 0.5 * (robot.limits[n].lower + robot.limits[n].upper) for n in robot.groups["right_hand"]}
-        actions.command_hand(ctx, "right", right_closed, robot.hand_preset("right", "max_effort_nm"))
-        actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
+        motion.command_hand(ctx, "right", right_closed, robot.hand_preset("right", "max_effort_nm"))
+        motion.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         home = {n: robot.home[n] for n in robot.groups["left_arm"]}
-        return actions.move_joints(ctx, home, cancel, "left arm retreat") or Done(feedback="handed over")
+        return motion.move_joints(ctx, home, cancel, "left arm retreat") or Done(feedback="handed over")
 
 
 def _named(cls: type[SkillBehaviour], stage: str) -> Callable[[], SkillBehaviour]:

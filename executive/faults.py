@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from core.errors import InvalidInput
 from drivers.faults import DRIVER_FAULTS, split_spec
-from executive.blackboard.skill import Failed
-from skills.errors import InvalidInput
+from skills.base.leaf import Failed
 
 # fault name -> (default stage, cause it produces, message)
 SKILL_FAULTS: dict[str, tuple[str, str, str]] = {

@@ -16,8 +16,8 @@ import py_trees
 import zenoh
 import zenoh.ext
 
-from executive.blackboard import keys
-from executive.blackboard.failures import FailureRecord, jsonable
+from core.failures import FailureRecord, jsonable
+from skills.base import keys
 
 SNAPSHOT_PERIOD_S = 1.0
 

@@ -42,8 +42,8 @@ from collections.abc import Callable, Sequence
 from types import TracebackType
 from typing import Any, NamedTuple, Protocol
 
+from core.errors import InvalidInput, RegraspError
 from drivers.clock import CLOCKS, LOCKSTEP
-from skills.errors import InvalidInput, RegraspError
 
 CLUSTER_EXTRA = "pip install -e '.[cluster]'"
 RESULT_POLL_S = 0.5  # how often the pool looks at its processes while waiting for a result [s, wall]

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import py_trees
 
-from executive.blackboard.failures import FailureRecord, jsonable
+from core.failures import FailureRecord, jsonable
 
 
 class RunRecorder:

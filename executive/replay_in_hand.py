@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from skills.objects.category import load_category
-from skills.objects.instance import load_instance
+from core.objects.category import load_category
+from core.objects.instance import load_instance
 from skills.refine.correction import applied_in_hand_pose
 from skills.refine.in_hand import refine_in_hand
 from skills.refine.params import InHandParams

@@ -16,10 +16,10 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from executive.blackboard import keys
-from executive.blackboard.context import SkillContext
-from executive.blackboard.failures import FailureRecord
-from executive.config import TreeConfig
+from core.failures import FailureRecord
+from skills.base import keys
+from skills.base.context import SkillContext
+from trees.config import TreeConfig
 
 TickHook = Callable[[py_trees.trees.BehaviourTree], None]
 

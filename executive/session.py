@@ -15,15 +15,16 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
+from core.failures import FailureRecord, jsonable
+from core.robot_config import RobotConfig, load_robot_config
 from drivers.clock import LOCKSTEP
-from executive.blackboard import keys
-from executive.blackboard.context import SkillContext
-from executive.blackboard.failures import FailureRecord, jsonable
-from executive.config import TreeConfig, load_tree_config
+from executive.config import load_tree_config
 from executive.progress import Progress
 from executive.record import RunRecorder
 from executive.runner import Runner
-from skills.kinematics.robot_config import RobotConfig, load_robot_config
+from skills.base import keys
+from skills.base.context import SkillContext
+from trees.config import TreeConfig
 
 
 @dataclass
@@ -94,9 +95,9 @@ def single_threaded_numerics() -> None:
 
 def run_task(options: RunOptions, robot: RobotConfig | None = None) -> dict[str, Any]:
     """Connect to the driver, run the task tree to its end, and return the run result dict."""
+    from core.objects.category import load_category
     from drivers.client import RobotClient
     from drivers.errors import DriverError
-    from skills.objects.category import load_category
     from trees.regrasp import create_regrasp_tree
 
     robot = robot or load_robot_config()

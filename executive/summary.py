@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import py_trees
 
-from executive.blackboard import keys
+from skills.base import keys
 
 
 def _bb(key: str) -> Any:

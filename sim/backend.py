@@ -14,6 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from core.errors import InvalidInput
+from core.objects.instance import Instance, load_instance
+from core.robot_config import JointLimit, RobotConfig
 from drivers.types import HandResult, JointStateData, RgbdFrame, TrajectoryData
 from sim import evaluate as ev
 from sim.camera import HeadCamera
@@ -22,9 +25,6 @@ from sim.object_loader import SimObject, load_object
 from sim.scene import lying_pose, parse_spec
 from sim.trajectory import sample, with_start
 from sim.world import SimWorld, WorldParams
-from skills.errors import InvalidInput
-from skills.kinematics.robot_config import JointLimit, RobotConfig
-from skills.objects.instance import Instance, load_instance
 
 SETTLE_MAX_S = 3.0
 SETTLE_SPEED_MPS = 0.005

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as pb
 
+from core.robot_config import CameraConfig
 from sim.depth_noise import KinectNoiseParams, apply_kinect_noise
-from skills.kinematics.robot_config import CameraConfig
 
 # optical frame (x right, y down, z forward) -> OpenGL camera frame (x right, y up, z backward)
 _T_GL_OPTICAL = np.diag([1.0, -1.0, -1.0, 1.0])

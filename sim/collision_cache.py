@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from skills.errors import InstanceError
+from core.errors import InstanceError
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 

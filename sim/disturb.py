@@ -17,7 +17,7 @@ from typing import Any, Protocol
 import numpy as np
 import pybullet as pb
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 PUSH_DISTANCE_M = (0.03, 0.06)  # how far the push moves the object's centre of mass [m]
 PUSH_DURATION_S = 0.4  # the push lasts at most this long [s]

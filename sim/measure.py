@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from core.objects.instance import load_instance, write_instance
 from drivers.types import TrajectoryData
 from sim.backend import SimBackend
-from skills.objects.instance import load_instance, write_instance
 
 
 def measure(frames: int, sim_seconds: float, instance: Path | None) -> dict[str, float]:

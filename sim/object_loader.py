@@ -15,10 +15,10 @@ import numpy as np
 import pybullet as pb
 import trimesh
 
+from core.errors import InstanceError
+from core.objects.instance import Instance, load_instance
 from sim.collision_cache import DecompositionParams, convex_parts
 from sim.robot import pose_matrix
-from skills.errors import InstanceError
-from skills.objects.instance import Instance, load_instance
 
 OBJECT_LATERAL_FRICTION = 1.2
 OBJECT_SPINNING_FRICTION = 0.003

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as pb
 
-from skills.kinematics.robot_config import RobotConfig
+from core.robot_config import RobotConfig
 
 ARM_POSITION_GAIN = 0.3
 ARM_VELOCITY_GAIN = 1.0

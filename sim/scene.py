@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from skills.errors import InvalidInput
-from skills.objects.instance import CATEGORIES
+from core.errors import InvalidInput
+from core.objects.instance import CATEGORIES
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 CATEGORIES_DIR = REPO_ROOT / "config" / "categories"

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import pybullet as pb
 
+from core.robot_config import RobotConfig, load_robot_config
 from sim.robot import SimRobot
-from skills.kinematics.robot_config import RobotConfig, load_robot_config
 
 TIMESTEP_S = 1.0 / 240.0
 GRAVITY_MPS2 = 9.81

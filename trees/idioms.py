@@ -15,8 +15,8 @@ from typing import Any
 import py_trees
 from py_trees.common import Access, Status
 
-from executive.blackboard import keys
-from executive.blackboard.failures import CAUSES, FailureRecord
+from core.failures import CAUSES, FailureRecord
+from skills.base import keys
 
 
 def _writer(behaviour: py_trees.behaviour.Behaviour, extra: Iterable[str] = ()) -> Any:

@@ -36,8 +36,8 @@ from typing import Any
 
 import py_trees
 
-from executive.blackboard.failures import FailureRecord
-from executive.config import TreeConfig
+from core.failures import FailureRecord
+from trees.config import TreeConfig
 from trees.idioms import Fallback, Guard, RetryOnCause
 
 LeafFactory = Callable[[], py_trees.behaviour.Behaviour]

@@ -92,7 +92,7 @@ categories:                   # per-category overrides on top of skills: {catego
     register:
       functional_weight: 20.0        # fit the handle region first (model points within ~4 cm weigh up to 21x): on the
                                      # training views the functional point 3.9 mm off median (leave-one-instance-out,
-                                     # its calibration refitted for it: python -m sim.objects.functional_calibration
+                                     # its calibration refitted for it: python -m executive.tools.functional_calibration
                                      # --category watering_can --seed 0 --functional-weight 20) against 6.9 unweighted.
                                      # Not for the spray bottle: 4.7 against 5.8 mm there, but its pose turned 3.3 deg
                                      # off median (max 11.3) against 2.8 (6.7). A calibration fitted for another

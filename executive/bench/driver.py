@@ -21,13 +21,13 @@ from typing import Any
 
 import numpy as np
 
+from core.errors import InvalidInput
+from core.robot_config import RobotConfig, load_robot_config
 from drivers.client import RobotClient
 from drivers.serve import KINEMATIC, ServerProcess, ServeSpec
 from drivers.types import TrajectoryData
 from drivers.zconfig import loopback
 from executive.bench import emit
-from skills.errors import InvalidInput
-from skills.kinematics.robot_config import RobotConfig, load_robot_config
 
 HELP = "driver latencies: goal round trip, capture transport, joint-state rate, loss detection"
 TARGETS = {"goal_roundtrip_ms_p50": 1.0, "capture_ms_p50": 10.0, "state_rate_hz": 50.0,

@@ -29,9 +29,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from core.errors import InvalidInput
 from drivers.clock import LOCKSTEP
 from executive.parallel import add_pool_arguments
-from skills.errors import InvalidInput
 
 HELP = "every injectable fault x seeds: recovered / clean failure (typed cause) / unhandled, and branch coverage"
 

@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from core.errors import InvalidInput
 from executive.bench import emit
-from skills.errors import InvalidInput
 
 HELP = "per-tick cost of publishing the tree (bt/snapshot, bt/events) over zenoh on loopback"
 TARGET_MS = 2.0
@@ -55,11 +55,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def build_tree(category: str, seed: int) -> Any:
     """The regrasp tree set up like a run, on a blackboard of its own, with no driver and a parked pool."""
-    from executive.blackboard.context import SkillContext
+    from core.objects.category import load_category
+    from core.robot_config import load_robot_config
     from executive.config import load_tree_config
     from executive.runner import Runner
-    from skills.kinematics.robot_config import load_robot_config
-    from skills.objects.category import load_category
+    from skills.base.context import SkillContext
     from trees.regrasp import create_regrasp_tree
 
     cfg = load_tree_config().for_category(category)
@@ -140,11 +140,11 @@ def run_bench(ticks: int, rate_hz: float | None, category: str, seed: int) -> di
     import py_trees
     from py_trees.common import Status
 
+    from core.robot_config import load_robot_config
     from drivers.keys import Keys
     from drivers.zconfig import client_config, loopback, open_session
     from executive.bench.driver import free_port
     from executive.monitor import TreePublisher
-    from skills.kinematics.robot_config import load_robot_config
 
     tree, cfg = build_tree(category, seed)
     tree.tick()  # the first tick starts the first leaf
@@ -209,7 +209,7 @@ def run_bench(ticks: int, rate_hz: float | None, category: str, seed: int) -> di
 
 
 def run(args: argparse.Namespace) -> int:
-    from skills.objects.instance import CATEGORIES
+    from core.objects.instance import CATEGORIES
 
     if args.ticks < 1:
         raise InvalidInput(f"--ticks must be >= 1, got {args.ticks}")

@@ -45,10 +45,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from core.errors import InvalidInput
+from core.objects.instance import CATEGORIES, load_instance
 from drivers.clock import LOCKSTEP
 from executive.parallel import add_pool_arguments
-from skills.errors import InvalidInput
-from skills.objects.instance import CATEGORIES, load_instance
 
 HELP = "the paper's protocol: Table I (success) and Table II (runtime) in the stand-in"
 ROOT = Path(__file__).resolve().parents[2]
@@ -216,10 +216,10 @@ class PaperWorker:
         return f"tcp/127.0.0.1:{self.port}"
 
     def run(self, spec: PaperTrial) -> dict[str, Any]:
+        from core.robot_config import load_robot_config
         from drivers.client import RobotClient
         from executive.faults import FaultInjector
         from executive.session import RunOptions, run_task
-        from skills.kinematics.robot_config import load_robot_config
 
         if spec.clock != self.clock:
             raise ValueError(f"a {self.clock} worker got a {spec.clock} trial")
@@ -280,7 +280,7 @@ def _instances(args: argparse.Namespace, category: str) -> list[tuple[str, str]]
             if inst.category == category:
                 out.append((inst.name, str(folder)))
         return out
-    from skills.objects.category import load_category
+    from core.objects.category import load_category
 
     return [(f.name, str(f)) for f in load_category(category).instance_folders(args.split)]
 

@@ -33,10 +33,10 @@ from typing import Any
 
 import numpy as np
 
-from executive.blackboard.actions import translation
-from executive.blackboard.failures import jsonable
-from skills.errors import InvalidInput
-from skills.objects.instance import CATEGORIES
+from core.errors import InvalidInput
+from core.failures import jsonable
+from core.geometry import translation
+from core.objects.instance import CATEGORIES
 
 HELP = ("compute of grasp sampling, handover pose and view pose on the paper's scenes (median, p90), and the "
         "carry from the view pose to h*")
@@ -89,7 +89,7 @@ def prepare_scene(sim: Any, category: Any, folder: str, yaw_deg: float, seed: in
 
 def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, Any], seed: int) -> dict[str, Any]:
     """The three planning calls on one prepared scene, as the leaves make them."""
-    from skills.grasp.behaviour import LIFT_M
+    from skills.grasp.params import LIFT_M
     from skills.kinematics.ik import solve_ik
     from skills.observe.view_pose import ViewPoseParams, compute_view_pose
     from skills.plan_handover.algorithm import plan_handover
@@ -157,7 +157,7 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
         T_pre = plan.f_star @ translation(category.grasp.pregrasp_offset_m)
         q_view = model.with_arm(q, "left", view.q_left)
         q_handover = model.with_arm(q_view, "left", plan.q_left)
-        pre = model.ik("right", T_pre, q_ref=plan.q_right, q_full=q_handover)
+        pre = solve_ik(model, "right", T_pre, q_ref=plan.q_right, q_full=q_handover)
         if pre.found:
             q_goal = model.with_arm(q_handover, "right", pre.q)
             row["carry_motion"] = _carry(model, cm, tree, q_view, q_goal, centre_ee, int(rng.integers(1 << 30)))
@@ -173,11 +173,13 @@ def _carry(model: Any, cm: Any, tree: Any, q_from: np.ndarray, q_to: np.ndarray,
     planning seconds, the planner's method, the held object's travel along the path, along the straight
     joint-space segment and the direct distance between its two places [m], and the left gripper's turn along
     the path against its direct rotation [deg]. Then the Handover leaf's first choice: the left arm alone along
-    the straight line and the shortest turn (``actions.straight_carry``): whether it is free, its travel and turn."""
+    the straight line and the shortest turn (``skills.robot.motion.straight_carry``): whether it is free, its
+    travel and turn."""
     import pinocchio as pin
 
-    from executive.blackboard.actions import Kinematics, straight_carry
     from skills.motion.planner import PlannerParams, plan_motion
+    from skills.robot.models import Kinematics
+    from skills.robot.motion import straight_carry
 
     params = tree.skill_params("motion", PlannerParams)
     ee = model.cfg.frames["left_ee"]
@@ -224,9 +226,9 @@ def _carry(model: Any, cm: Any, tree: Any, q_from: np.ndarray, q_to: np.ndarray,
 
 def run_category(name: str, yaws: tuple[float, ...], seed: int, repeat: int, kin: Any, tree: Any,
                  only: list[str] | None = None) -> dict[str, Any]:
+    from core.objects.category import load_category
     from executive.bench.paper import YAWS_DEG
     from sim.backend import SimBackend
-    from skills.objects.category import load_category
 
     category = load_category(name)
     robot = kin[0].cfg
@@ -286,10 +288,10 @@ def carry_stats(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from core.robot_config import load_robot_config
     from executive.config import load_tree_config
     from skills.kinematics.collision import CollisionModel
     from skills.kinematics.model import RobotModel
-    from skills.kinematics.robot_config import load_robot_config
 
     cats = list(CATEGORIES) if args.category == "all" else [args.category]
     if any(c not in CATEGORIES for c in cats):
@@ -299,7 +301,7 @@ def run(args: argparse.Namespace) -> int:
     if args.yaws is not None and not all(np.isfinite(args.yaws)):
         raise InvalidInput("--yaws must be finite numbers of degrees")
     if args.instance is not None:
-        from skills.objects.category import load_category
+        from core.objects.category import load_category
 
         names = {f.name for c in cats for f in load_category(c).instance_folders("test")}
         unknown = sorted(set(args.instance) - names)

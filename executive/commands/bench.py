@@ -11,7 +11,7 @@ import importlib
 import pkgutil
 from types import ModuleType
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 NAME = "bench"
 HELP = "run a benchmark (`regrasp bench --help` lists them)"

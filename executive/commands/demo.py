@@ -10,9 +10,9 @@ import sys
 import time
 from pathlib import Path
 
+from core.errors import InvalidInput
 from executive.commands.run import add_run_arguments, check_common, finish, make_injector
 from executive.commands.sim import DEFAULT_INSTANCE, add_clock_argument, stand_in_clock
-from skills.errors import InvalidInput
 
 NAME = "demo"
 HELP = "regrasp a held-out object in the PyBullet stand-in (a child process) over zenoh"

@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from skills.errors import InvalidInput
-from skills.objects.instance import CATEGORIES, MESH_SUFFIXES, load_instance, load_mesh_file, write_instance
+from core.errors import InvalidInput
+from core.objects.instance import CATEGORIES, MESH_SUFFIXES, load_instance, load_mesh_file, write_instance
 
 NAME = "instance"
 HELP = "object instances: `regrasp instance import MESH ...` makes an instance folder from a mesh"

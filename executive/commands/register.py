@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 NAME = "register"
 HELP = "perceive and register an instance in the stand-in camera; report the functional point error"
@@ -46,11 +46,11 @@ def _write(path: str | None, result: dict[str, Any]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from core.objects.category import load_category
+    from core.objects.instance import load_instance
     from executive.config import load_tree_config
     from sim.backend import SimBackend
     from sim.scene import resolve_instance
-    from skills.objects.category import load_category
-    from skills.objects.instance import load_instance
     from skills.perceive.geometric import perceive_geometric
     from skills.perceive.params import params_for_category
     from skills.register.calibration import load_calibration, register_category

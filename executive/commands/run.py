@@ -7,8 +7,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from skills.errors import InvalidInput
-from skills.objects.instance import CATEGORIES
+from core.errors import InvalidInput
+from core.objects.instance import CATEGORIES
 
 NAME = "run"
 HELP = "run a task tree against a live driver over zenoh"

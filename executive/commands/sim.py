@@ -14,10 +14,10 @@ import sys
 import time
 from pathlib import Path
 
+from core.errors import InvalidInput
 from drivers.serve import ServeSpec, serve_until_signal
 from drivers.server_params import ServerParams
 from drivers.zconfig import DEFAULT_PORT, loopback
-from skills.errors import InvalidInput
 
 NAME = "sim"
 HELP = "serve the PyBullet stand-in (router on tcp/127.0.0.1:PORT) until interrupted"

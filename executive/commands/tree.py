@@ -8,8 +8,8 @@ from pathlib import Path
 
 import py_trees
 
+from core.errors import InvalidInput
 from executive.config import load_tree_config
-from skills.errors import InvalidInput
 
 NAME = "tree"
 HELP = "show the task tree (offline): as text, or as a picture with --render FILE"

@@ -18,8 +18,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from core.errors import InvalidInput
 from executive.commands.run import DEFAULT_PORT
-from skills.errors import InvalidInput
 
 NAME = "watch"
 HELP = "show the live tree of a running executive (read-only, over zenoh)"
@@ -81,10 +81,10 @@ def run(args: argparse.Namespace) -> int:
     import zenoh
     import zenoh.ext
 
+    from core.robot_config import load_robot_config
     from drivers.errors import ZenohConfigError
     from drivers.keys import Keys
     from drivers.zconfig import client_config, open_session
-    from skills.kinematics.robot_config import load_robot_config
 
     if args.timeout <= 0:
         raise InvalidInput(f"--timeout must be positive, got {args.timeout}")

@@ -23,7 +23,7 @@ The perception size prior spans the training instances' sorted extents with a 15
 validation instances must fall inside it: ``tests/objects/test_provenance.py``).
 
 Every file written records what it was computed from in a ``provenance:`` block
-(:mod:`skills.objects.provenance`): the canonical copy's record, the grasp's (``GRASP_PROVENANCE``, the
+(:mod:`core.objects.provenance`): the canonical copy's record, the grasp's (``GRASP_PROVENANCE``, the
 runs that chose ``GRASP``) and the size prior's (the instance folders it was computed from).
 """
 
@@ -36,8 +36,8 @@ import numpy as np
 import yaml
 from scipy.spatial.transform import Rotation
 
-from skills.objects.instance import CATEGORIES, load_instance
-from skills.objects.provenance import Provenance
+from core.objects.instance import CATEGORIES, load_instance
+from core.objects.provenance import Provenance
 
 ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"
 RIGHT_HAND = ["right_thumb_joint0", "right_thumb_joint1", "right_thumb_joint2", "right_index_joint1",

@@ -48,12 +48,12 @@ import numpy as np
 import pybullet as pb
 from scipy.spatial.transform import Rotation
 
+from core.objects.category import CategoryConfig, load_category
+from core.objects.instance import Instance, load_instance
 from sim.backend import SimBackend
 from sim.object_loader import quat_from_matrix
 from sim.objects.category_files import GRASP, palm_rotation
 from sim.scripted_ik import solve_arm_ik
-from skills.objects.category import CategoryConfig, load_category
-from skills.objects.instance import Instance, load_instance
 
 # object pose of the trials (upright, in mid-air in front of the right arm)
 OBJECT_XYZ = {"spray_bottle": (0.75, -0.1, 0.85), "watering_can": (0.60, -0.15, 0.80)}

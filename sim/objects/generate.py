@@ -3,7 +3,7 @@
 Run: ``.venv/bin/python -m sim.objects.generate [--out config/categories]``. Writes
 ``<out>/<category>/instances/{train,validation,test}/<name>/`` (mesh.obj + instance.yaml) and copies
 the canonical instance to ``<out>/<category>/canonical/``, whose instance.yaml records the training
-instances it was chosen from (``provenance:``, :mod:`skills.objects.provenance`). Seeds are fixed in
+instances it was chosen from (``provenance:``, :mod:`core.objects.provenance`). Seeds are fixed in
 :mod:`sim.objects.splits`; the same code gives the same bytes.
 """
 
@@ -13,10 +13,10 @@ import argparse
 import shutil
 from pathlib import Path
 
+from core.objects.instance import CATEGORIES, write_instance
+from core.objects.provenance import Provenance
+from core.objects.splits import SPLITS
 from sim.objects.splits import GENERATORS, SplitEntry, build_splits, canonical_candidates, canonical_name, seed_of
-from skills.objects.instance import CATEGORIES, write_instance
-from skills.objects.provenance import Provenance
-from skills.objects.splits import SPLITS
 
 DEFAULT_OUT = Path(__file__).resolve().parents[2] / "config" / "categories"
 

@@ -18,8 +18,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
-from skills.objects.instance import CATEGORIES, Instance, load_instance  # noqa: E402
-from skills.objects.splits import SPLITS  # noqa: E402
+from core.objects.instance import CATEGORIES, Instance, load_instance  # noqa: E402
+from core.objects.splits import SPLITS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 COLUMNS = 8

@@ -10,75 +10,30 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from executive.blackboard import actions, keys
-from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.errors import InvalidInput
-from skills.grasp.inhand import MIN_SEEN, HoldCheck, fingers_hold, missing_side_finger, side_fingers
+from core import geometry
+from core.geometry import translated
+from skills.base import keys
+from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
+from skills.base.record import record_estimate
+from skills.grasp import evidence, holding
+from skills.grasp.inhand import MIN_SEEN, HoldCheck, fingers_hold, gripper_side_fingers, missing_side_finger
+from skills.grasp.params import (
+    DIRECT_SEEN_TOL_M,
+    LIFT_M,
+    LIFT_SEEN_TOL_M,
+    PUT_DOWN_CLEARANCE_M,
+    PUT_DOWN_IK_TRIES,
+    SupportiveGraspParams,
+)
 from skills.grasp.preshape import SupportivePreshape
-from skills.handover.behaviour import HandoverLeafParams
+from skills.handover.params import HandoverLeafParams
+from skills.kinematics.ik import solve_ik
+from skills.robot import models, motion
 from skills.sample.params import SampleParams
-
-LIFT_M = 0.12
-LIFT_SEEN_TOL_M = 0.035  # the object may have moved in the grasp (refine measures it later)
-DIRECT_SEEN_TOL_M = 0.03  # the object moves in the right hand as it closes on it on the table
-PUT_DOWN_CLEARANCE_M = 0.02  # a held object is let go with its lowest point this far above the table
-PUT_DOWN_IK_TRIES = 8  # IK attempts (the current arm, then random references) for a collision-free put-down
-
-
-@dataclass(frozen=True)
-class SupportiveGraspParams:
-    """Settings of the ``SupportiveGrasp`` leaf (``skills.grasp`` in the tree config).
-
-    Attributes:
-        side_regrasp_m: when one side finger (B or C) closes on nothing on the table while finger A and the
-            other stop on the object, open, shift the gripper this far along its y axis toward the finger that
-            held (the object's end lies between the grasp centre and the missing finger) and close again [m];
-            held by A and one side finger the object turns in the gripper once lifted. 0: keep such a hold.
-        side_regrasp_tries: shifts at most per grasp.
-        side_regrasp_keep_off_m: no shift brings the grasp centre closer than this to the functional point
-            (the right hand closes there) [m].
-        side_regrasp_categories: the object categories it applies to (empty: all).
-    """
-
-    side_regrasp_m: float = 0.0
-    side_regrasp_tries: int = 1
-    side_regrasp_keep_off_m: float = 0.06
-    side_regrasp_categories: tuple[str, ...] = ()
-
-    def __post_init__(self) -> None:
-        if not 0.0 <= self.side_regrasp_m <= 0.1:
-            raise InvalidInput(f"side_regrasp_m must lie in [0, 0.1] m, got {self.side_regrasp_m}")
-        if self.side_regrasp_tries < 0:
-            raise InvalidInput(f"side_regrasp_tries must be >= 0, got {self.side_regrasp_tries}")
-        if isinstance(self.side_regrasp_categories, str) or not all(
-                isinstance(c, str) for c in self.side_regrasp_categories):
-            raise InvalidInput(f"side_regrasp_categories must be a list of category names, got "
-                               f"{self.side_regrasp_categories!r}")
-        object.__setattr__(self, "side_regrasp_categories", tuple(self.side_regrasp_categories))
-        if not self.side_regrasp_keep_off_m >= 0.0:
-            raise InvalidInput(f"side_regrasp_keep_off_m must be >= 0, got {self.side_regrasp_keep_off_m}")
-
-
-def gripper_side_fingers(model: Any, q_full: np.ndarray, hand: str = "left_hand",
-                         frame: str = "left_ee") -> dict[str, float]:
-    """The supportive gripper's side fingers: base joints of ``hand`` (children of an arm joint) off the
-    closing line, with their offsets along ``frame``'s y axis [m] (forward kinematics at ``q_full``)."""
-    joints = model.cfg.groups[hand]
-    pin_model = model.model
-    base = [j for j in joints if pin_model.names[pin_model.parents[pin_model.getJointId(j)]] not in joints]
-    T_inv = np.linalg.inv(model.fk(q_full, model.cfg.frames[frame]))
-    return side_fingers({j: float((T_inv @ model.fk(q_full, j))[1, 3]) for j in base})
-
-
-def translated(T: np.ndarray, dxyz_world: tuple[float, float, float]) -> np.ndarray:
-    out = T.copy()
-    out[:3, 3] += np.asarray(dxyz_world)
-    return out
 
 
 class Prepare(SkillBehaviour):
@@ -102,20 +57,20 @@ class Prepare(SkillBehaviour):
         assert ctx is not None
         robot = ctx.robot
         open_right = robot.hand_preset("right", "open")
-        actions.command_hand(ctx, "right", open_right, robot.hand_preset("right", "max_effort_nm"))
-        kin = actions.kinematics(ctx)
+        motion.command_hand(ctx, "right", open_right, robot.hand_preset("right", "max_effort_nm"))
+        kin = models.kinematics(ctx)
         kin.collision.set_held_object(None)
-        actions.set_obstacles(kin, None)
+        models.set_obstacles(kin, None)
         note = ""
-        holding = self._holding(inputs)
-        if holding:
-            placed = self._put_down(inputs, cancel, kin, pose_known=holding == "known")
+        held = self._holding(inputs)
+        if held:
+            placed = self._put_down(inputs, cancel, kin, pose_known=held == "known")
             if placed is not None and cancel.is_set():
                 return placed
             note = "; the object put back on the table" if placed is None else \
                 f"; could not put the object down ({placed.message}): the left hand opens at home"
         home = {j: robot.home[j] for j in (*robot.groups["left_arm"], *robot.groups["right_arm"])}
-        failure = actions.move_joints(ctx, home, cancel, "arms home")
+        failure = motion.move_joints(ctx, home, cancel, "arms home")
         if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
             # the arms may end an attempt entangled (a handover that failed half-way): one arm after the other,
             # each allowed to step out of a start in collision first; where the right arm finds no way home past
@@ -123,13 +78,13 @@ class Prepare(SkillBehaviour):
             for order in (("right_arm", "left_arm"), ("left_arm", "right_arm")):
                 for group in order:
                     one = {j: robot.home[j] for j in robot.groups[group]}
-                    failure = actions.move_joints(ctx, one, cancel, f"{group.replace('_', ' ')} home",
+                    failure = motion.move_joints(ctx, one, cancel, f"{group.replace('_', ' ')} home",
                                                   fix_start_rad=0.2)
                     if failure is not None:
                         break
                 if failure is None or failure.cause != "motion_plan_failed" or cancel.is_set():
                     break
-        actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
+        motion.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         return failure or Done(feedback="arms home, hands open" + note)
 
     def _holding(self, inputs: dict[str, Any]) -> str:
@@ -145,14 +100,14 @@ class Prepare(SkillBehaviour):
         if not executed or reg is None or "T_world_grasp" not in executed or last is None:
             return ""
         if (last.cause == "object_dropped" and last.stage == "observe") or last.cause == "refinement_failed":
-            return "lost" if actions.squeeze_left(ctx).held else ""
+            return "lost" if holding.squeeze_left(ctx).held else ""
         # after any other failure the left hand holds nothing or has opened (its fingers then stand part-closed
         # and look "short" of closed: five runs put nothing down before this check)
         if not ((last.cause == "handover_infeasible" and last.stage == "refine")
                 or last.cause == "functional_grasp_missed"):
             return ""
         robot = ctx.robot
-        left = fingers_hold(actions.measured_q(ctx), robot.hand_preset("left", "open"),
+        left = fingers_hold(motion.measured_q(ctx), robot.hand_preset("left", "open"),
                             robot.hand_preset("left", "closed"))
         return "known" if left.held else ""
 
@@ -167,7 +122,7 @@ class Prepare(SkillBehaviour):
         robot = ctx.robot
         executed, reg = inputs[keys.EXECUTED_GRASP], inputs[keys.REGISTRATION]
         home_right = {j: robot.home[j] for j in robot.groups["right_arm"]}
-        failure = actions.move_joints(ctx, home_right, cancel, "right arm home", fix_start_rad=0.2)
+        failure = motion.move_joints(ctx, home_right, cancel, "right arm home", fix_start_rad=0.2)
         if failure is not None:
             return failure
         T_ee_object = np.asarray(executed["T_ee_object"])
@@ -176,26 +131,26 @@ class Prepare(SkillBehaviour):
                               pose_known=pose_known)
         T_above = translated(T_put, (0.0, 0.0, LIFT_M))
         # the held object must not drag over the table on the way
-        kin.collision.set_held_object(*actions.held_spheres(reg, T_ee_object))
+        kin.collision.set_held_object(*models.held_spheres(reg, T_ee_object))
         try:
-            q = actions.measured_q(ctx)
-            above = actions.collision_free_ik(kin, "left", T_above,
+            q = motion.measured_q(ctx)
+            above = models.collision_free_ik(kin, "left", T_above,
                                               np.array([q[j] for j in robot.groups["left_arm"]]), kin.model.full_q(q),
                                               PUT_DOWN_IK_TRIES, np.random.default_rng(int(ctx.rng.integers(1 << 30))))
             if above is None:
                 return Failed("ik_failed", f"above the put-down pose: no collision-free IK solution in "
                               f"{PUT_DOWN_IK_TRIES} tries")
-            failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", above.q), cancel,
+            failure = motion.move_joints(ctx, motion.arm_goal(ctx, "left", above.q), cancel,
                                           "left arm above the put-down pose", fix_start_rad=0.2,
                                           speed=ctx.tree.skill_params("handover", HandoverLeafParams).carry_speed)
         finally:
             kin.collision.set_held_object(None)
-        failure = failure or actions.move_linear(ctx, "left", T_put, cancel, "left hand down to the table")
+        failure = failure or motion.move_linear(ctx, "left", T_put, cancel, "left hand down to the table")
         if failure is not None:
             return failure
-        actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
+        motion.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         # the object is down: a gripper that cannot back up straight is taken home by the planner
-        actions.move_linear(ctx, "left", T_above, cancel, "left hand up from the table")
+        motion.move_linear(ctx, "left", T_above, cancel, "left hand up from the table")
         return None
 
 
@@ -247,22 +202,22 @@ class SupportiveGrasp(SkillBehaviour):
         assert ctx is not None
         plan, reg, obs = inputs[keys.PLAN], inputs[keys.REGISTRATION], inputs[keys.OBSERVATION]
         grasp = inputs[keys.GRASPS].grasps[plan.grasp_index]
-        kin = actions.kinematics(ctx)
+        kin = models.kinematics(ctx)
         kin.collision.set_held_object(None)
-        actions.set_obstacles(kin, obs.points_world)
+        models.set_obstacles(kin, obs.points_world)
         robot = ctx.robot
         open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
         efforts = robot.hand_preset("left", "max_effort_nm")
         preshape = self._preshape(kin, grasp)
-        actions.command_hand(ctx, "left", preshape, efforts)
-        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "left", plan.q_pregrasp_left), cancel,
+        motion.command_hand(ctx, "left", preshape, efforts)
+        failure = motion.move_joints(ctx, motion.arm_goal(ctx, "left", plan.q_pregrasp_left), cancel,
                                       "left arm to pregrasp")
         if failure:
             return failure
-        failure = actions.move_linear(ctx, "left", grasp.T_world_grasp, cancel, "approach supportive grasp")
+        failure = motion.move_linear(ctx, "left", grasp.T_world_grasp, cancel, "approach supportive grasp")
         if failure:
             return failure
-        closed = actions.command_hand(ctx, "left", closed_q, efforts)
+        closed = motion.command_hand(ctx, "left", closed_q, efforts)
         hold = fingers_hold(closed.state.as_dict(), open_q, closed_q, closed.stalled)
         if not hold.held:
             return Failed("grasp_missed", f"supportive grasp: {hold.reason}", {"closure": hold.closure})
@@ -277,10 +232,10 @@ class SupportiveGrasp(SkillBehaviour):
             T_grasp, hold = shifted
             if not hold.held:
                 return Failed("grasp_missed", f"supportive grasp, shifted: {hold.reason}", {"closure": hold.closure})
-        failure = actions.move_linear(ctx, "left", translated(T_grasp, (0.0, 0.0, LIFT_M)), cancel, "lift")
+        failure = motion.move_linear(ctx, "left", translated(T_grasp, (0.0, 0.0, LIFT_M)), cancel, "lift")
         if failure:
             return failure
-        after = actions.measured_q(ctx)
+        after = motion.measured_q(ctx)
         hold = fingers_hold(after, open_q, closed_q)
         if not hold.held:
             return Failed("grasp_missed", f"object slipped out while lifting: {hold.reason}", {"closure": hold.closure})
@@ -290,15 +245,15 @@ class SupportiveGrasp(SkillBehaviour):
         if ctx.recorder is not None:
             ctx.recorder.save_image(f"lifted_{self.attempt():02d}", frame.rgb, frame.depth)
         # the table under the lifted object does not count
-        seen = actions.object_evidence(ctx, after, "left", frame, reg, T_world_ee @ T_ee_object, LIFT_SEEN_TOL_M,
+        seen = evidence.object_evidence(ctx, after, "left", frame, reg, T_world_ee @ T_ee_object, LIFT_SEEN_TOL_M,
                                        min_z_world=robot.table.top_z + 0.02)
         n_seen = seen.seen
 
         def on_table() -> int:
-            return actions.object_seen_in_hand(ctx, after, "left", frame, reg, reg.T_world_object, LIFT_SEEN_TOL_M,
+            return evidence.object_seen_in_hand(ctx, after, "left", frame, reg, reg.T_world_object, LIFT_SEEN_TOL_M,
                                                min_z_world=robot.table.top_z + 0.02)
 
-        failure, squeezed = lift_verdict(seen, on_table, lambda: actions.squeeze_left(ctx))
+        failure, squeezed = lift_verdict(seen, on_table, lambda: holding.squeeze_left(ctx))
         if squeezed is not None:
             if ctx.recorder is not None:
                 ctx.recorder.event("hand", stage="grasp", side="left", held=squeezed.held, reason=squeezed.reason,
@@ -306,10 +261,10 @@ class SupportiveGrasp(SkillBehaviour):
             hold = squeezed
         if failure is not None:
             return failure
-        actions.record_estimate(ctx, "grasp", T_world_grasp=T_grasp, T_ee_object=T_ee_object)
+        record_estimate(ctx, "grasp", T_world_grasp=T_grasp, T_ee_object=T_ee_object)
         executed = {"T_ee_object": T_ee_object, "T_world_grasp": T_grasp,
                     "grasp_index": plan.grasp_index, "width_m": grasp.width_m,
-                    "points_seen": n_seen, "closure": hold.closure, "radius_m": actions.object_box(reg)[1]}
+                    "points_seen": n_seen, "closure": hold.closure, "radius_m": models.object_box(reg)[1]}
         return Done({keys.EXECUTED_GRASP: executed},
                     feedback=f"holding (closure {hold.closure:.2f}, {n_seen} points seen)")
 
@@ -335,31 +290,31 @@ class SupportiveGrasp(SkillBehaviour):
         robot = ctx.robot
         open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
         efforts = robot.hand_preset("left", "max_effort_nm")
-        q_full = kin.model.full_q(actions.measured_q(ctx))
+        q_full = kin.model.full_q(motion.measured_q(ctx))
         sides = gripper_side_fingers(kin.model, q_full)
         for _ in range(params.side_regrasp_tries):
             y = missing_side_finger(hold, sides)
             if y == 0.0:
                 break
-            shift = actions.translation((0.0, -np.sign(y) * params.side_regrasp_m, 0.0))
+            shift = geometry.translation((0.0, -np.sign(y) * params.side_regrasp_m, 0.0))
             T_g, T_p = T_grasp @ shift, T_pre @ shift
             if np.linalg.norm(T_g[:3, 3] - np.asarray(reg.functional_point_world)) < params.side_regrasp_keep_off_m:
                 break
-            left = np.array([actions.measured_q(ctx)[j] for j in robot.groups["left_arm"]])
-            if not (kin.model.ik("left", T_p, q_ref=left, q_full=q_full).found
-                    and kin.model.ik("left", T_g, q_ref=left, q_full=q_full).found):
+            left = np.array([motion.measured_q(ctx)[j] for j in robot.groups["left_arm"]])
+            if not (solve_ik(kin.model, "left", T_p, q_ref=left, q_full=q_full).found
+                    and solve_ik(kin.model, "left", T_g, q_ref=left, q_full=q_full).found):
                 break
             if ctx.recorder is not None:
                 ctx.recorder.event("side_regrasp", stage=self.STAGE, loose_y_m=round(y, 4),
                                    shift_m=round(float(-np.sign(y) * params.side_regrasp_m), 4),
                                    stalled=list(hold.stalled))
-            actions.command_hand(ctx, "left", preshape, efforts)
+            motion.command_hand(ctx, "left", preshape, efforts)
             for T, what in ((T_pre, "left hand up (side re-grasp)"), (T_p, "left hand across (side re-grasp)"),
                             (T_g, "left hand down (side re-grasp)")):
-                failure = actions.move_linear(ctx, "left", T, cancel, what)
+                failure = motion.move_linear(ctx, "left", T, cancel, what)
                 if failure:
                     return failure
-            closed = actions.command_hand(ctx, "left", closed_q, efforts)
+            closed = motion.command_hand(ctx, "left", closed_q, efforts)
             hold = fingers_hold(closed.state.as_dict(), open_q, closed_q, closed.stalled)
             T_grasp, T_pre = T_g, T_p
         return T_grasp, hold
@@ -376,25 +331,25 @@ class DirectExecute(SkillBehaviour):
         assert ctx is not None
         direct, reg, obs = inputs[keys.DIRECT], inputs[keys.REGISTRATION], inputs[keys.OBSERVATION]
         grasp = ctx.category.grasp
-        kin = actions.kinematics(ctx)
-        actions.set_obstacles(kin, obs.points_world)
-        actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
-        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "right", direct["q_pregrasp"]), cancel,
+        kin = models.kinematics(ctx)
+        models.set_obstacles(kin, obs.points_world)
+        motion.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
+        failure = motion.move_joints(ctx, motion.arm_goal(ctx, "right", direct["q_pregrasp"]), cancel,
                                       "right arm to functional pregrasp")
         if failure:
             return failure
-        failure = actions.move_linear(ctx, "right", reg.T_world_palm_functional, cancel, "approach functional grasp")
+        failure = motion.move_linear(ctx, "right", reg.T_world_palm_functional, cancel, "approach functional grasp")
         if failure:
             return failure
-        closed = actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
+        closed = motion.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
         hold = fingers_hold(closed.state.as_dict(), grasp.open_map(), grasp.closed_map(), closed.stalled)
         if not hold.held:
             return Failed("functional_grasp_missed", f"direct functional grasp: {hold.reason}")
-        failure = actions.move_linear(ctx, "right", translated(reg.T_world_palm_functional, (0.0, 0.0, LIFT_M)),
+        failure = motion.move_linear(ctx, "right", translated(reg.T_world_palm_functional, (0.0, 0.0, LIFT_M)),
                                       cancel, "lift")
         if failure:
             return failure
         # the fingers alone cannot tell whether the object came along: squeeze again and look
         T_palm_object = np.linalg.inv(reg.T_world_palm_functional) @ reg.T_world_object
-        failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, DIRECT_SEEN_TOL_M, "direct_lifted")
+        failure, feedback = holding.verify_right_hold(ctx, reg, T_palm_object, DIRECT_SEEN_TOL_M, "direct_lifted")
         return failure or Done(feedback=f"{feedback}, taken straight from the table")

@@ -6,6 +6,7 @@ Pure numpy: used by the grasp, observe and handover leaves.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -140,3 +141,14 @@ def surface_points_seen_through(depth: np.ndarray, K: np.ndarray, T_world_camera
     from skills.perceive.cloud import count_seen_through
 
     return count_seen_through(surface_world, depth, K, T_world_camera, behind_m, min_z_m=0.05)[1]
+
+
+def gripper_side_fingers(model: Any, q_full: np.ndarray, hand: str = "left_hand",
+                         frame: str = "left_ee") -> dict[str, float]:
+    """The supportive gripper's side fingers: base joints of ``hand`` (children of an arm joint) off the
+    closing line, with their offsets along ``frame``'s y axis [m] (forward kinematics at ``q_full``)."""
+    joints = model.cfg.groups[hand]
+    pin_model = model.model
+    base = [j for j in joints if pin_model.names[pin_model.parents[pin_model.getJointId(j)]] not in joints]
+    T_inv = np.linalg.inv(model.fk(q_full, model.cfg.frames[frame]))
+    return side_fingers({j: float((T_inv @ model.fk(q_full, j))[1, 3]) for j in base})

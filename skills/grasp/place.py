@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 
 def put_down_pose(T_world_grasp: np.ndarray, T_ee_object: np.ndarray, vertices_object: np.ndarray,

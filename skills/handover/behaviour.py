@@ -5,88 +5,20 @@ from __future__ import annotations
 
 import dataclasses
 import threading
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from executive.blackboard import actions, keys
-from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from core import geometry
+from skills.base import keys
+from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
+from skills.base.record import record_estimate
+from skills.grasp import evidence, holding
 from skills.grasp.inhand import fingers_hold
-
-RETREAT_M = 0.15
-PREGRASP_IK_TRIES = 4  # IK attempts (different random seeds) for a collision-free right pregrasp
-HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a little slip
-TRANSIT_TOUCH_M = 0.06  # right-hand spheres this close to f* may touch the held object before the approach [m]
-
-
-def right_pregrasp(kin: Any, T_pre: np.ndarray, f_star: np.ndarray, q_right_ref: np.ndarray, q_full: np.ndarray,
-                   q_left: np.ndarray) -> Any | None:
-    """The right arm's collision-free IK solution for the functional pregrasp ``T_pre`` of ``f_star`` with the left
-    arm at ``q_left``, as the Handover leaf moves there (the caller sets the held object on the collision model),
-    or None: the solution nearest ``q_right_ref`` first, then ``PREGRASP_IK_TRIES - 1`` from random references;
-    only the right fingertips within ``TRANSIT_TOUCH_M`` of f* may come close to the held object."""
-    from skills.kinematics.collision import AllowedContact
-
-    f = f_star[:3, 3]
-    near = (AllowedContact("right_hand", (float(f[0]), float(f[1]), float(f[2])), TRANSIT_TOUCH_M),)
-    return actions.collision_free_ik(kin, "right", T_pre, q_right_ref, q_full, PREGRASP_IK_TRIES,
-                                     np.random.default_rng(0), allowed=near,
-                                     q_check=kin.model.with_arm(q_full, "left", q_left))
-
-
-@dataclass(frozen=True)
-class HandoverLeafParams:
-    """Settings of the ``Handover`` leaf (``skills.handover`` in the tree config).
-
-    Attributes:
-        carry_speed: share (0, 1] of the velocity limits while the left hand carries the object to the
-            view pose (the Observe leaf reads it too) and to the handover pose (acceleration and jerk scale
-            with its square and cube).
-        remeasure: measure the object in the left gripper again at the handover pose (in-hand ICP with the
-            right hand's pixels removed): a fit shows it is still there.
-        follow_remeasure: also move f* with that measurement (the object turns upright on the way and slips;
-            but the fit there is noisier than at the view pose: off by default).
-        remeasure_max_deg, remeasure_max_m: largest correction accepted there [deg], [m] (a wider second round
-            looks for turns up to the refinement's ``wide_max_rotation_deg``).
-        remeasure_min_fitness: the fit's fitness accepted there (both rounds): the camera sees the object from
-            another side than at the view pose, where the registered model (not the object's true shape) fits
-            it less well (0.6-0.65 in traced runs, even started at the true pose); to tell whether the object
-            turned in the gripper (``moved_deg``) such a fit still serves.
-        remeasure_min_m: smaller corrections of f* need no new right pregrasp [m].
-        moved_deg, moved_m: a re-measurement this far from the refined pose [deg], [m] means the object turned or
-            slid in the left gripper on the way: the right hand does not try, the tree measures the object again
-            at a view pose (``functional_grasp_missed`` with the left hand still holding it).
-        seen_tol_m: the final check looks for the object within this of where the right hand should hold it [m].
-        squeeze_on_release: the right hand closes again as soon as the left hand has opened (before the left arm
-            backs away), on the object that has just settled into it.
-        verify_lift_m: once the left arm is away, the right hand lifts this far straight up before its hold is
-            checked [m] (0: checked where the handover left it): an object the handover pose left resting on the
-            table beside the right fingers looks held from the camera and the fingers, lifted it stays behind.
-    """
-
-    carry_speed: float = 0.5
-    remeasure: bool = True
-    follow_remeasure: bool = False
-    remeasure_max_deg: float = 45.0
-    remeasure_min_fitness: float = 0.5
-    remeasure_max_m: float = 0.04
-    remeasure_min_m: float = 0.003
-    moved_deg: float = 12.0
-    moved_m: float = 0.05
-    seen_tol_m: float = 0.025
-    squeeze_on_release: bool = False
-    verify_lift_m: float = 0.0
-
-    def __post_init__(self) -> None:
-        if not 0.0 < self.carry_speed <= 1.0:
-            raise ValueError(f"carry_speed must lie in (0, 1], got {self.carry_speed}")
-        for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "moved_deg", "moved_m", "seen_tol_m",
-                     "verify_lift_m"):
-            if not getattr(self, name) >= 0.0:
-                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
-        if not 0.0 <= self.remeasure_min_fitness <= 1.0:
-            raise ValueError(f"remeasure_min_fitness must lie in [0, 1], got {self.remeasure_min_fitness}")
+from skills.handover.params import HELD_TOL_M, PREGRASP_IK_TRIES, RETREAT_M, TRANSIT_TOUCH_M, HandoverLeafParams
+from skills.handover.pregrasp import right_pregrasp
+from skills.kinematics.ik import solve_ik
+from skills.robot import models, motion
 
 
 class Handover(SkillBehaviour):
@@ -100,13 +32,13 @@ class Handover(SkillBehaviour):
         assert ctx is not None
         self._params = ctx.tree.skill_params("handover", HandoverLeafParams)
         reg = inputs[keys.REGISTRATION]
-        kin = actions.kinematics(ctx)
-        actions.set_obstacles(kin, None)
+        kin = models.kinematics(ctx)
+        models.set_obstacles(kin, None)
         # the held object as a few spheres while the arms move to the handover pose (it must not drag over the
         # table nor hit the right arm); the right hand may come close near f*
         T_ee_object = inputs[keys.EXECUTED_GRASP]["T_ee_object"]
         self._T_ee_object = T_ee_object  # the object in the left gripper: refined, then re-measured at h*
-        self._held = actions.held_spheres(reg, T_ee_object)
+        self._held = models.held_spheres(reg, T_ee_object)
         kin.collision.set_held_object(*self._held)
         try:
             return self._execute(inputs, cancel, kin)
@@ -121,7 +53,7 @@ class Handover(SkillBehaviour):
         plan, reg = inputs[keys.PLAN], inputs[keys.REGISTRATION]
         grasp = ctx.category.grasp
         robot = ctx.robot
-        q_full = kin.model.full_q(actions.measured_q(ctx))
+        q_full = kin.model.full_q(motion.measured_q(ctx))
         # the right hand ends next to the held object: near f* it may enter the object's bounding sphere
         f = plan.f_star[:3, 3]
         f_xyz = (float(f[0]), float(f[1]), float(f[2]))
@@ -129,7 +61,7 @@ class Handover(SkillBehaviour):
         # on the way to the pregrasp only the fingertips nearest the handle may come close to the object: a
         # wider allowance let the right hand sweep through it and push it out of the left gripper
         near = (AllowedContact("right_hand", f_xyz, TRANSIT_TOUCH_M),)
-        T_pre = plan.f_star @ actions.translation(grasp.pregrasp_offset_m)
+        T_pre = plan.f_star @ geometry.translation(grasp.pregrasp_offset_m)
         failure = self._to_handover_pose(cancel, kin, plan, T_pre, near, q_full)
         if failure:
             return failure
@@ -150,26 +82,26 @@ class Handover(SkillBehaviour):
                 # not where the plan has it: slipped out, or turned in the gripper (then the tree measures it
                 # again at the view pose and tries again)
                 return self._back_off(cancel, f_star, near, near, False, failure.message, failure.evidence)
-        actions.record_estimate(ctx, "handover", f_star=f_star, T_right_pregrasp=f_star @ actions.translation(
+        record_estimate(ctx, "handover", f_star=f_star, T_right_pregrasp=f_star @ geometry.translation(
                                     grasp.pregrasp_offset_m),
-                                T_world_ee_left=kin.model.fk(actions.measured_q(ctx), robot.frames["left_ee"]))
+                                T_world_ee_left=kin.model.fk(motion.measured_q(ctx), robot.frames["left_ee"]))
         # the right wrist ends inside the object's spheres when its hand wraps the handle: from here on the
         # held object is checked against the world only (Algorithm 1 checked its points against the right arm)
         kin.collision.set_held_object(*self._held, vs_robot=False)
-        failure = actions.move_linear(ctx, "right", f_star, cancel, "right hand approach", allowed=touch)
+        failure = motion.move_linear(ctx, "right", f_star, cancel, "right hand approach", allowed=touch)
         if failure:
             return failure
         if ctx.recorder is not None:
             shot = ctx.client.capture(robot.camera.name)
             ctx.recorder.save_image("handover_approached", shot.rgb, shot.depth)
-        closed = actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
+        closed = motion.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
         hold = fingers_hold(closed.state.as_dict(), grasp.open_map(), grasp.closed_map(), closed.stalled)
         if ctx.recorder is not None:
             ctx.recorder.event("hand", stage="handover", side="right", held=hold.held, reason=hold.reason,
                                short=list(hold.stalled), closure=round(hold.closure, 3),
                                positions={j: round(v, 3) for j, v in closed.state.as_dict().items()
                                           if j in grasp.closed_map()},
-                               q={j: round(v, 4) for j, v in actions.measured_q(ctx).items()})
+                               q={j: round(v, 4) for j, v in motion.measured_q(ctx).items()})
         if ctx.recorder is not None:
             shot = ctx.client.capture(robot.camera.name)
             ctx.recorder.save_image("handover_closed", shot.rgb, shot.depth)
@@ -183,14 +115,14 @@ class Handover(SkillBehaviour):
             return self._back_off(cancel, f_star, touch, near, True, f"right hand closed with {', '.join(loose)} on "
                                   f"nothing: it would not hold the object ({hold.reason})", {"closure": hold.closure})
         # where the object sits in the right hand: the left hand's last estimate, seen from the right palm
-        q_closed = actions.measured_q(ctx)
+        q_closed = motion.measured_q(ctx)
         T_world_left = kin.model.fk(q_closed, robot.frames["left_ee"])
         T_world_object = T_world_left @ self._T_ee_object
         T_palm_object = np.linalg.inv(kin.model.fk(q_closed, robot.frames["right_palm_center"])) @ T_world_object
-        actions.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
+        motion.command_hand(ctx, "left", robot.hand_preset("left", "open"), robot.hand_preset("left", "max_effort_nm"))
         if self._params.squeeze_on_release:
             # the object settles into the right hand as the left lets go: fingers whose contact moved close on
-            actions.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
+            motion.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
         kin.collision.set_held_object(None)  # the right hand holds it now
         failure = self._left_away(cancel, kin, T_world_left, T_world_object, reg)
         if failure is not None and cancel.is_set():
@@ -203,7 +135,7 @@ class Handover(SkillBehaviour):
                 return lifted
             if lifted is not None:  # the hold is then checked where the handover left it
                 left_note += f"; not lifted ({lifted.message})"
-        failure, feedback = actions.verify_right_hold(ctx, reg, T_palm_object, self._params.seen_tol_m)
+        failure, feedback = holding.verify_right_hold(ctx, reg, T_palm_object, self._params.seen_tol_m)
         if failure is not None:
             return Failed(failure.cause, failure.message + left_note, failure.evidence)
         return Done(feedback=feedback + left_note)
@@ -213,7 +145,7 @@ class Handover(SkillBehaviour):
         """Both arms to h*: the left carries the object there, the right comes to its pregrasp of f*.
 
         The held object turns in the gripper when the gripper turns more than it must, so the left arm goes
-        along the straight line and the shortest turn (``actions.straight_carry``) where it can; its last
+        along the straight line and the shortest turn (``motion.straight_carry``) where it can; its last
         configuration reaches q*'s pose but may be another one, so the right pregrasp is found for it. In
         order: (1) the left's line, then the right's path, planned before anything moves so that the object
         does not wait at h* (it creeps there) while it is searched for; (2) the right first, then the left's
@@ -230,41 +162,41 @@ class Handover(SkillBehaviour):
             return right_pregrasp(kin, T_pre, plan.f_star, plan.q_right, q_full, q_left)
 
         def run(*moves: tuple[Any, str, bool, float]) -> Failed | None:  # (path, what, along it, speed) in turn
-            actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
+            motion.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
             for path, what, along, share in moves:
                 if path is not None:  # None: that arm is there already
-                    failure = actions.execute_path(ctx, path, cancel, what, share, along=along)
+                    failure = motion.execute_path(ctx, path, cancel, what, share, along=along)
                     if failure is not None:
                         return failure
             return None
 
-        start = actions.start_state(ctx)
-        line = actions.straight_carry(kin, start, "left", plan.q_left, near)
-        actions.record_line(ctx, what_left, line)
+        start = motion.start_state(ctx)
+        line = motion.straight_carry(kin, start, "left", plan.q_left, near)
+        motion.record_line(ctx, what_left, line)
         if line.found and (pre := pregrasp(line.path[-1])) is not None:
-            after = {**start, **actions.arm_goal(ctx, "left", line.path[-1])}
-            right = actions.plan_joints(ctx, actions.arm_goal(ctx, "right", pre.q), what_right, allowed=near,
+            after = {**start, **motion.arm_goal(ctx, "left", line.path[-1])}
+            right = motion.plan_joints(ctx, motion.arm_goal(ctx, "right", pre.q), what_right, allowed=near,
                                         start=after)
             if not isinstance(right, Failed):
                 return run((line, f"{what_left} (straight)", True, speed), (right, what_right, False, 1.0))
-            actions.record_line(ctx, f"{what_right} after the line", right)
+            motion.record_line(ctx, f"{what_right} after the line", right)
         pre = pregrasp(plan.q_left)
         if pre is None:
             return Failed("ik_failed", f"functional pregrasp at the handover: no collision-free IK solution in "
                           f"{PREGRASP_IK_TRIES} tries")
-        left_goal, right_goal = actions.arm_goal(ctx, "left", plan.q_left), actions.arm_goal(ctx, "right", pre.q)
-        right = actions.plan_joints(ctx, right_goal, what_right, allowed=near)
+        left_goal, right_goal = motion.arm_goal(ctx, "left", plan.q_left), motion.arm_goal(ctx, "right", pre.q)
+        right = motion.plan_joints(ctx, right_goal, what_right, allowed=near)
         if not isinstance(right, Failed):
-            line = actions.straight_carry(kin, {**start, **right_goal}, "left", plan.q_left, near)
-            actions.record_line(ctx, f"{what_left} after the right arm", line)
+            line = motion.straight_carry(kin, {**start, **right_goal}, "left", plan.q_left, near)
+            motion.record_line(ctx, f"{what_left} after the right arm", line)
             if line.found:
                 return run((right, what_right, False, 1.0), (line, f"{what_left} (straight)", True, speed))
-        actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
-        failure = actions.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
+        motion.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
+        failure = motion.move_joints(ctx, {**left_goal, **right_goal}, cancel, "both arms to the handover pose",
                                       allowed=near, speed=speed)
         if failure is not None and failure.cause == "motion_plan_failed" and not cancel.is_set():
-            failure = (actions.move_joints(ctx, left_goal, cancel, what_left, allowed=near, speed=speed)
-                       or actions.move_joints(ctx, right_goal, cancel, what_right, allowed=near))
+            failure = (motion.move_joints(ctx, left_goal, cancel, what_left, allowed=near, speed=speed)
+                       or motion.move_joints(ctx, right_goal, cancel, what_right, allowed=near))
         return failure
 
     def _left_away(self, cancel: threading.Event, kin: Any, T_world_left: np.ndarray, T_world_object: np.ndarray,
@@ -282,23 +214,23 @@ class Handover(SkillBehaviour):
         robot = ctx.robot
         retreat = None
         for share in (1.0, 0.5):  # a shorter retreat where the full one leaves the arm's reach
-            back = T_world_left @ actions.translation((0.0, 0.0, -share * RETREAT_M))
-            retreat = actions.move_linear(ctx, "left", back, cancel, "left hand retreat")
+            back = T_world_left @ geometry.translation((0.0, 0.0, -share * RETREAT_M))
+            retreat = motion.move_linear(ctx, "left", back, cancel, "left hand retreat")
             if retreat is None or retreat.cause != "ik_failed":
                 break
         if retreat is not None and retreat.cause not in ("motion_execution_failed", "ik_failed"):
             return retreat
         home_left = {j: robot.home[j] for j in robot.groups["left_arm"]}
-        points = actions.transform_points(T_world_object, reg.mesh_in_object_frame().vertices)
+        points = geometry.transform_points(T_world_object, reg.mesh_in_object_frame().vertices)
         centre = points.mean(axis=0)
         c = (float(centre[0]), float(centre[1]), float(centre[2]))
         holder = (AllowedContact("right_hand", c, 0.3),)
-        actions.set_obstacles(kin, points)
+        models.set_obstacles(kin, points)
         try:
-            failure = actions.move_joints(ctx, home_left, cancel, "left arm home around the object", allowed=holder,
+            failure = motion.move_joints(ctx, home_left, cancel, "left arm home around the object", allowed=holder,
                                           fix_start_rad=0.2)
         finally:
-            actions.set_obstacles(kin, None)
+            models.set_obstacles(kin, None)
         if failure:
             if retreat is not None:
                 return Failed(failure.cause, f"{retreat.message}; then {failure.message}", failure.evidence)
@@ -310,9 +242,9 @@ class Handover(SkillBehaviour):
         the world and the left arm on the way). Returns the move's failure."""
         ctx = self.context
         assert ctx is not None
-        T_right = kin.model.fk(actions.measured_q(ctx), kin.model.default_frame("right"))
-        T_up = actions.translation((0.0, 0.0, self._params.verify_lift_m)) @ T_right  # left-multiplied: world z
-        return actions.move_linear(ctx, "right", T_up, cancel, "right hand lifts the object", allowed=allowed,
+        T_right = kin.model.fk(motion.measured_q(ctx), kin.model.default_frame("right"))
+        T_up = geometry.translation((0.0, 0.0, self._params.verify_lift_m)) @ T_right  # left-multiplied: world z
+        return motion.move_linear(ctx, "right", T_up, cancel, "right hand lifts the object", allowed=allowed,
                                    check_collisions=True)
 
     def _back_off(self, cancel: threading.Event, f_star: np.ndarray, allowed: Any, transit: Any, approached: bool,
@@ -326,20 +258,20 @@ class Handover(SkillBehaviour):
         ctx = self.context
         assert ctx is not None
         robot, grasp = ctx.robot, ctx.category.grasp
-        actions.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
+        motion.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
         if approached:
-            failure = actions.move_linear(ctx, "right", f_star @ actions.translation(grasp.pregrasp_offset_m), cancel,
+            failure = motion.move_linear(ctx, "right", f_star @ geometry.translation(grasp.pregrasp_offset_m), cancel,
                                           "right hand backs off", allowed=allowed)
             if failure is not None and failure.cause not in ("motion_execution_failed", "ik_failed"):
                 return Failed(failure.cause, f"{why}; backing off: {failure.message}", failure.evidence)
         # on the way home the right arm keeps clear of the object in the left hand again (near f* it may touch)
-        kin = actions.kinematics(ctx)
+        kin = models.kinematics(ctx)
         kin.collision.set_held_object(*self._held)
         home_right = {j: robot.home[j] for j in robot.groups["right_arm"]}
-        failure = actions.move_joints(ctx, home_right, cancel, "right arm home", allowed=transit, fix_start_rad=0.2)
+        failure = motion.move_joints(ctx, home_right, cancel, "right arm home", allowed=transit, fix_start_rad=0.2)
         if failure is not None:
             return Failed(failure.cause, f"{why}; then {failure.message}", failure.evidence)
-        left = actions.squeeze_left(ctx)
+        left = holding.squeeze_left(ctx)
         if not left.held:
             return Failed("object_dropped", f"{why}; the left hand closes on nothing ({left.reason})",
                           {**evidence, "left_closure": left.closure})
@@ -351,9 +283,9 @@ class Handover(SkillBehaviour):
         handover pose (the fingers keep their stall positions when it slips out, so they cannot tell)."""
         ctx = self.context
         assert ctx is not None
-        q = actions.measured_q(ctx)
-        T_world_ee = actions.kinematics(ctx).model.fk(q, ctx.robot.frames["left_ee"])
-        seen = actions.object_evidence(ctx, q, "left", frame, inputs[keys.REGISTRATION],
+        q = motion.measured_q(ctx)
+        T_world_ee = models.kinematics(ctx).model.fk(q, ctx.robot.frames["left_ee"])
+        seen = evidence.object_evidence(ctx, q, "left", frame, inputs[keys.REGISTRATION],
                                        T_world_ee @ inputs[keys.EXECUTED_GRASP]["T_ee_object"], HELD_TOL_M,
                                        ctx.robot.table.top_z + 0.01)
         # hidden by the arms is not gone (the fingers' hold stands), nor is an object turned in the grasp
@@ -378,8 +310,8 @@ class Handover(SkillBehaviour):
         if not p.remeasure:
             return f_star, False, None, ""
         reg, executed = inputs[keys.REGISTRATION], inputs[keys.EXECUTED_GRASP]
-        kin = actions.kinematics(ctx)
-        q = actions.measured_q(ctx)
+        kin = models.kinematics(ctx)
+        q = motion.measured_q(ctx)
         T_world_ee = kin.model.fk(q, ctx.robot.frames["left_ee"])
         expected = T_world_ee @ executed["T_ee_object"]
         params = ctx.tree.skill_params("refine", InHandParams, seed=int(ctx.rng.integers(1 << 30)))
@@ -387,7 +319,7 @@ class Handover(SkillBehaviour):
                                      max_translation_m=min(params.max_translation_m, p.remeasure_max_m),
                                      min_fitness=min(params.min_fitness, p.remeasure_min_fitness),
                                      wide_min_fitness=min(params.wide_min_fitness, p.remeasure_min_fitness))
-        depth = actions.depth_without_hand(ctx, q, frame, "right")
+        depth = evidence.depth_without_hand(ctx, q, frame, "right")
         result = refine_in_hand(depth, frame.K, frame.T_world_camera, T_world_ee, expected,
                                 reg.mesh_in_object_frame(), params)
         if ctx.recorder is not None:  # what the measurement saw, for re-running it offline
@@ -401,7 +333,7 @@ class Handover(SkillBehaviour):
             return f_star, False, None, ""
         T_object_palm = np.linalg.inv(reg.T_world_object) @ reg.T_world_palm_functional
         f_new = result.T_world_object @ T_object_palm
-        actions.record_estimate(ctx, "handover_remeasure", f_prime=f_new,
+        record_estimate(ctx, "handover_remeasure", f_prime=f_new,
                                 T_ee_object=np.linalg.inv(T_world_ee) @ result.T_world_object, T_world_ee=T_world_ee,
                                 T_world_object_expected=expected)
         if result.rotation_deg > p.moved_deg or result.translation_m > p.moved_m:
@@ -413,11 +345,11 @@ class Handover(SkillBehaviour):
         if np.linalg.norm(f_new[:3, 3] - f_star[:3, 3]) < p.remeasure_min_m:
             return f_new, True, None, ""
         q_full = kin.model.full_q(q)
-        T_pre = f_new @ actions.translation(grasp.pregrasp_offset_m)
-        pre = kin.model.ik("right", T_pre, q_ref=np.array([q[j] for j in ctx.robot.groups["right_arm"]]),
-                           q_full=q_full)
+        T_pre = f_new @ geometry.translation(grasp.pregrasp_offset_m)
+        pre = solve_ik(kin.model, "right", T_pre, q_ref=np.array([q[j] for j in ctx.robot.groups["right_arm"]]),
+                       q_full=q_full)
         if not (pre.found and kin.collision.is_free(kin.model.with_arm(q_full, "right", pre.q), touch)):
             return f_star, True, None, ""  # the corrected pregrasp is out of reach: keep the plan's
-        failure = actions.move_joints(ctx, actions.arm_goal(ctx, "right", pre.q), cancel,
+        failure = motion.move_joints(ctx, motion.arm_goal(ctx, "right", pre.q), cancel,
                                       "right arm to the corrected pregrasp", allowed=touch)
         return f_new, True, failure, ""

@@ -21,10 +21,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
+from core.robot_config import RobotConfig
 from skills.kinematics.distance_field import DistanceField, GridSpec, box_distance
 from skills.kinematics.model import FullConfig, RobotModel
-from skills.kinematics.robot_config import RobotConfig
 from skills.kinematics.self_collision import SelfCollision
 from skills.kinematics.spheres import build_spheres, load_geometry
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.kinematics.model import FullConfig, RobotModel
 
 

@@ -5,23 +5,20 @@ configuration* is either a ``dict`` joint name -> position [rad] (missing joints
 home value) or an array (31,) in ``RobotConfig.joint_names`` order (left_arm, right_arm,
 left_hand, right_hand). Poses are 4x4 ``T_world_<frame>`` in the robot base (world) frame.
 
-IK lives in :mod:`skills.kinematics.ik`; :meth:`RobotModel.ik` is a thin convenience on top.
+IK lives in :mod:`skills.kinematics.ik` (``solve_ik(model, arm, T_world_target, ...)``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import numpy as np
 import pinocchio as pin
 
-from skills.errors import ConfigError, InvalidInput
-from skills.kinematics.robot_config import RobotConfig
-
-if TYPE_CHECKING:
-    from skills.kinematics.ik import IkParams, IkResult
+from core.errors import ConfigError, InvalidInput
+from core.robot_config import RobotConfig
 
 Arm = Literal["left", "right"]
 ARMS: tuple[str, str] = ("left", "right")
@@ -206,15 +203,6 @@ class RobotModel:
             raise InvalidInput(f"frame {frame!r} is not moved by the {arm} arm's last joint")
         self.forward(q)
         return np.array((self.data.oMi[last_full].actInv(self.data.oMf[fid])).homogeneous)
-
-    def ik(self, arm: str, T_world_target: np.ndarray, frame: str | None = None,
-           q_ref: np.ndarray | None = None, params: IkParams | None = None,
-           rng: np.random.Generator | None = None, q_full: FullConfig | None = None) -> IkResult:
-        """Inverse kinematics of one arm; see :func:`skills.kinematics.ik.solve_ik`."""
-        from skills.kinematics.ik import solve_ik
-
-        return solve_ik(self, arm, T_world_target, frame=frame, q_ref=q_ref, params=params, rng=rng,
-                        q_full=q_full)
 
     # ----------------------------------------------------------------- internals
     def _chain(self, arm: str) -> ArmChain:

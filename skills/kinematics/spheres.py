@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from skills.errors import ConfigError
+from core.errors import ConfigError
 
 BODY = "body"
 

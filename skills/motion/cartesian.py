@@ -15,7 +15,7 @@ from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.kinematics.collision import AllowedContact, CollisionModel
 from skills.kinematics.ik import IkParams, solve_ik
 from skills.kinematics.model import FullConfig, RobotModel

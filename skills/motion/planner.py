@@ -33,7 +33,7 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.kinematics.collision import AllowedContact, CollisionModel
 from skills.kinematics.model import FullConfig
 from skills.motion.resolution import edge_free, joint_resolution

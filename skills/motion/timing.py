@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
 
-from skills.errors import InvalidInput
-from skills.kinematics.robot_config import JointLimit
+from core.errors import InvalidInput
+from core.robot_config import JointLimit
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ import numpy as np
 import open3d as o3d
 import trimesh
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 _MAX_SUBDIVISION_ROUNDS = 12
 

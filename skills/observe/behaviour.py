@@ -11,11 +11,13 @@ from typing import Any
 
 import numpy as np
 
-from executive.blackboard import actions, keys
-from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from skills.base import keys
+from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
+from skills.grasp import evidence
 from skills.grasp.inhand import fingers_hold
-from skills.handover.behaviour import HandoverLeafParams
+from skills.handover.params import HandoverLeafParams
 from skills.observe.view_pose import ViewPoseParams, compute_view_pose
+from skills.robot import models, motion
 
 DROP_TOL_M = 0.03  # before the in-hand correction the object is within a few centimetres of its grasp pose
 
@@ -35,12 +37,12 @@ class Observe(SkillBehaviour):
         assert ctx is not None
         executed, reg = inputs[keys.EXECUTED_GRASP], inputs[keys.REGISTRATION]
         robot = ctx.robot
-        kin = actions.kinematics(ctx)
-        actions.set_obstacles(kin, None)
-        center_object, radius = actions.object_box(reg)
+        kin = models.kinematics(ctx)
+        models.set_obstacles(kin, None)
+        center_object, radius = models.object_box(reg)
         kin.collision.set_held_object(radius, (executed["T_ee_object"] @ np.append(center_object, 1.0))[:3])
         params = ctx.tree.skill_params("observe", ViewPoseParams)
-        view = compute_view_pose(kin.collision, actions.measured_q(ctx), params, skip=inputs["view_index"],
+        view = compute_view_pose(kin.collision, motion.measured_q(ctx), params, skip=inputs["view_index"],
                                  rng=np.random.default_rng(int(ctx.rng.integers(1 << 30))),
                                  deterministic=ctx.deterministic)
         components = {"observation_pose_computation": view.seconds}
@@ -50,11 +52,11 @@ class Observe(SkillBehaviour):
                           {"candidates_tried": view.candidates_tried}, components)
         # the object is held: as gently as the handover leaf carries it (skills.handover.carry_speed)
         carry = ctx.tree.skill_params("handover", HandoverLeafParams).carry_speed
-        failure = actions.carry(ctx, "left", view.q_left, cancel, "to the view pose", speed=carry)
+        failure = motion.carry(ctx, "left", view.q_left, cancel, "to the view pose", speed=carry)
         kin.collision.set_held_object(None)
         if failure:
             return Failed(failure.cause, failure.message, failure.evidence, components)
-        q = actions.measured_q(ctx)
+        q = motion.measured_q(ctx)
         hold = fingers_hold(q, robot.hand_preset("left", "open"), robot.hand_preset("left", "closed"))
         if not hold.held:
             return Failed("object_dropped", f"the object left the gripper on the way: {hold.reason}", {}, components)
@@ -64,7 +66,7 @@ class Observe(SkillBehaviour):
                                     frame.T_world_camera)
         T_world_ee = kin.model.fk(q, robot.frames["left_ee"])
         # the fingers hold their stall positions even when the object slipped out: look for it where it should be
-        seen = actions.object_evidence(ctx, q, "left", frame, reg, T_world_ee @ executed["T_ee_object"], DROP_TOL_M,
+        seen = evidence.object_evidence(ctx, q, "left", frame, reg, T_world_ee @ executed["T_ee_object"], DROP_TOL_M,
                                        ctx.robot.table.top_z + 0.01)
         # gone: absent where it should be, and nothing else next to the gripper either (turned in the grasp is
         # not gone: the in-hand correction measures that)

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.kinematics.collision import AllowedContact, CollisionModel
 from skills.kinematics.ik import IkParams, solve_ik
 from skills.kinematics.model import FullConfig

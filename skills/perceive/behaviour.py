@@ -10,8 +10,8 @@ import dataclasses
 import threading
 from typing import Any
 
-from executive.blackboard import keys
-from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from skills.base import keys
+from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
 from skills.perceive.geometric import perceive_geometric
 from skills.perceive.params import PerceiveParams, params_for_category
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 
 def check_camera_inputs(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray) -> None:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 
 @dataclass(frozen=True)

@@ -32,9 +32,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.kinematics.collision import AllowedContact, CollisionModel
-from skills.kinematics.ik import IkParams, reachable_many
+from skills.kinematics.ik import IkParams, reachable_many, solve_ik
 from skills.kinematics.model import RobotModel
 from skills.kinematics.srs_ik import BRANCHES, SrsArm, srs_arm, srs_ik
 from skills.plan_handover.cost import joint_limit_proximity_cost
@@ -196,7 +196,7 @@ def _check_grasp(s: _Search, T_grasp: np.ndarray, T_pregrasp: np.ndarray,
     at ``fingers`` (as the grasp comes down; None: those of ``q_base``)."""
     q_home_left = s.q_base[s.robot.group_indices("left")]
     q_open = _with_fingers(s.robot, s.q_base, fingers)
-    r = s.robot.ik("left", T_grasp, q_ref=q_home_left, params=s.ik_grasp, rng=s.rng, q_full=q_open)
+    r = solve_ik(s.robot, "left", T_grasp, q_ref=q_home_left, params=s.ik_grasp, rng=s.rng, q_full=q_open)
     if not r.found:
         s.rejected["grasp_infeasible"] += 1
         return None
@@ -204,7 +204,7 @@ def _check_grasp(s: _Search, T_grasp: np.ndarray, T_pregrasp: np.ndarray,
     if not s.collision.is_free(s.robot.with_arm(q_open, "left", r.q), touch):
         s.rejected["grasp_collision"] += 1
         return None
-    rp = s.robot.ik("left", T_pregrasp, q_ref=r.q, params=s.ik_grasp, rng=s.rng, q_full=q_open)
+    rp = solve_ik(s.robot, "left", T_pregrasp, q_ref=r.q, params=s.ik_grasp, rng=s.rng, q_full=q_open)
     if not rp.found:
         s.rejected["pregrasp_infeasible"] += 1
         return None
@@ -242,7 +242,7 @@ def _arm_ik(s: _Search, arm: str, T_world_tool: np.ndarray, q_ref: np.ndarray, q
     least squares."""
     arm_geometry = s.srs.get(arm)
     if arm_geometry is None:
-        r = s.robot.ik(arm, T_world_tool, q_ref=q_ref, params=s.ik, rng=s.rng, q_full=q_full)
+        r = solve_ik(s.robot, arm, T_world_tool, q_ref=q_ref, params=s.ik, rng=s.rng, q_full=q_full)
         return r.q if r.found else None
     return _nearest(*srs_ik(arm_geometry, T_world_tool, SWIVEL_GRID_RAD), q_ref)
 

@@ -8,10 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from executive.blackboard import actions, keys
-from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from core import geometry
+from skills.base import keys
+from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
+from skills.kinematics.ik import solve_ik
 from skills.plan_handover.algorithm import plan_handover
 from skills.plan_handover.params import HandoverParams, closed_hand_check_targets, left_fingers
+from skills.robot import models, motion
 from skills.sample.params import SampleParams
 
 
@@ -26,13 +29,13 @@ class PlanHandover(SkillBehaviour):
         ctx = self.context
         assert ctx is not None
         reg, grasps, obs = inputs[keys.REGISTRATION], inputs[keys.GRASPS], inputs[keys.OBSERVATION]
-        kin = actions.kinematics(ctx)
-        actions.set_obstacles(kin, obs.points_world)
+        kin = models.kinematics(ctx)
+        models.set_obstacles(kin, obs.points_world)
         params = ctx.tree.skill_params("plan_handover", HandoverParams, seed=int(ctx.rng.integers(1 << 30)))
         plan = plan_handover(grasps.grasps, reg.T_world_palm_functional, kin.model, kin.collision, params,
                              T_world_object=reg.T_world_object,
                              object_points_world=np.asarray(reg.deformed_mesh.vertices),
-                             q_base=kin.model.full_q(actions.measured_q(ctx)),
+                             q_base=kin.model.full_q(motion.measured_q(ctx)),
                              functional_point_world=reg.functional_point_world,
                              functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m,
                              right_hand_closed=closed_hand_check_targets(params, ctx.category.grasp.open_map(),
@@ -62,16 +65,16 @@ class DirectPlan(SkillBehaviour):
         ctx = self.context
         assert ctx is not None
         reg, obs = inputs[keys.REGISTRATION], inputs[keys.OBSERVATION]
-        kin = actions.kinematics(ctx)
-        actions.set_obstacles(kin, obs.points_world)
-        q_now = kin.model.full_q(actions.measured_q(ctx))
+        kin = models.kinematics(ctx)
+        models.set_obstacles(kin, obs.points_world)
+        q_now = kin.model.full_q(motion.measured_q(ctx))
         T_grasp = reg.T_world_palm_functional
-        T_pre = T_grasp @ actions.translation(ctx.category.grasp.pregrasp_offset_m)
+        T_pre = T_grasp @ geometry.translation(ctx.category.grasp.pregrasp_offset_m)
         right = kin.model.group_indices("right")
-        pre = kin.model.ik("right", T_pre, q_ref=q_now[right], q_full=q_now)
+        pre = solve_ik(kin.model, "right", T_pre, q_ref=q_now[right], q_full=q_now)
         if not pre.found:
             return Failed("ik_failed", f"functional pregrasp not reachable from the table: {pre.reason}")
-        grasp = kin.model.ik("right", T_grasp, q_ref=pre.q, q_full=q_now)
+        grasp = solve_ik(kin.model, "right", T_grasp, q_ref=pre.q, q_full=q_now)
         if not grasp.found:
             return Failed("ik_failed", f"functional grasp not reachable from the table: {grasp.reason}")
         p = T_grasp[:3, 3]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 
 def proximity_terms(theta: np.ndarray, lower: np.ndarray, upper: np.ndarray, eps_rad: float) -> np.ndarray:

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.grasp.preshape import SupportivePreshape
 
 HANDOVER_INFEASIBLE = "handover_infeasible"

@@ -8,15 +8,19 @@ from typing import Any
 
 import numpy as np
 
-from executive.blackboard import actions, keys
-from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
-from skills.handover.behaviour import right_pregrasp
+from core import geometry
+from skills.base import keys
+from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
+from skills.base.record import record_estimate
+from skills.handover.pregrasp import right_pregrasp
 from skills.kinematics.collision import CollisionResult
+from skills.kinematics.ik import solve_ik
 from skills.plan_handover.algorithm import replan_from_grasp
 from skills.plan_handover.params import HandoverParams, closed_hand_check_targets
 from skills.refine.correction import applied_in_hand_pose
 from skills.refine.in_hand import refine_in_hand
 from skills.refine.params import InHandParams
+from skills.robot import models, motion
 
 
 class Refine(SkillBehaviour):
@@ -31,7 +35,7 @@ class Refine(SkillBehaviour):
         assert ctx is not None
         frame, plan, reg = inputs[keys.VIEW_FRAME], inputs[keys.PLAN], inputs[keys.REGISTRATION]
         executed, view = inputs[keys.EXECUTED_GRASP], inputs[keys.VIEW]
-        kin = actions.kinematics(ctx)
+        kin = models.kinematics(ctx)
         T_world_ee = view["T_world_ee"]
         T_ee_object = executed["T_ee_object"]
         expected = T_world_ee @ T_ee_object
@@ -52,17 +56,17 @@ class Refine(SkillBehaviour):
         T_world_object_star = plan.q_star @ T_ee_object_actual
         f_prime = T_world_object_star @ T_object_palm
         executed = {**executed, "T_ee_object": T_ee_object_actual}
-        actions.record_estimate(ctx, "refine", T_ee_object=T_ee_object_actual,
+        record_estimate(ctx, "refine", T_ee_object=T_ee_object_actual,
                                 T_world_object_view=result.T_world_object, f_prime=f_prime, T_world_ee=T_world_ee,
                                 T_world_object_expected=expected)
-        q_full = kin.model.full_q(actions.measured_q(ctx))
-        ik = kin.model.ik("right", f_prime, q_ref=plan.q_right, q_full=q_full)
-        pre = kin.model.ik("right", f_prime @ actions.translation(ctx.category.grasp.pregrasp_offset_m), q_ref=ik.q,
-                           q_full=q_full) if ik.found else ik
+        q_full = kin.model.full_q(motion.measured_q(ctx))
+        ik = solve_ik(kin.model, "right", f_prime, q_ref=plan.q_right, q_full=q_full)
+        T_pre = f_prime @ geometry.translation(ctx.category.grasp.pregrasp_offset_m)
+        pre = solve_ik(kin.model, "right", T_pre, q_ref=ik.q, q_full=q_full) if ik.found else ik
         q_handover = kin.model.with_arm(kin.model.with_arm(q_full, "left", plan.q_left), "right", ik.q)
         # the right hand grasps the held object: check the arms against each other and the world only
         kin.collision.set_held_object(None)
-        actions.set_obstacles(kin, None)
+        models.set_obstacles(kin, None)
         check = kin.collision.check(q_handover, _touch(f_prime)) if ik.found and pre.found else None
         closed_fingers = closed_hand_check_targets(ctx.tree.skill_params("plan_handover", HandoverParams),
                                                    ctx.category.grasp.open_map(), ctx.category.grasp.closed_map())
@@ -93,7 +97,7 @@ class Refine(SkillBehaviour):
             return Done({keys.IN_HAND: result, keys.PLAN: new_plan, keys.EXECUTED_GRASP: executed}, components,
                         feedback=feedback + ", plan still feasible")
         hp = ctx.tree.skill_params("plan_handover", HandoverParams, seed=int(ctx.rng.integers(1 << 30)))
-        points_star = actions.transform_points(T_world_object_star, reg.mesh_in_object_frame().vertices)
+        points_star = geometry.transform_points(T_world_object_star, reg.mesh_in_object_frame().vertices)
         replanned = replan_from_grasp(plan.q_star, f_prime, kin.model, kin.collision, hp,
                                       T_world_object=T_world_object_star, object_points_world=points_star,
                                       q_base=q_full,
@@ -119,9 +123,9 @@ class Refine(SkillBehaviour):
         """The right pregrasp of ``f`` as the Handover leaf will look for it (the object held as its spheres)."""
         ctx = self.context
         assert ctx is not None
-        kin.collision.set_held_object(*actions.held_spheres(reg, T_ee_object))
+        kin.collision.set_held_object(*models.held_spheres(reg, T_ee_object))
         try:
-            return right_pregrasp(kin, f @ actions.translation(ctx.category.grasp.pregrasp_offset_m), f, q_right_ref,
+            return right_pregrasp(kin, f @ geometry.translation(ctx.category.grasp.pregrasp_offset_m), f, q_right_ref,
                                   q_full, q_left)
         finally:
             kin.collision.set_held_object(None)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.perceive.cloud import depth_to_world
 from skills.perceive.icp import IcpFit, icp, sample_model, score_fit
 from skills.refine.params import InHandParams

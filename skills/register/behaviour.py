@@ -10,8 +10,9 @@ from __future__ import annotations
 import threading
 from typing import Any
 
-from executive.blackboard import actions, keys
-from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from skills.base import keys
+from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
+from skills.base.record import record_estimate
 from skills.register.calibration import load_calibration, register_category
 from skills.register.params import ScaledRigidParams
 
@@ -44,7 +45,7 @@ class Register(SkillBehaviour):
         if not reg.found:
             return Failed(reg.cause or "registration_diverged", reg.reason,
                           {"score": reg.score, "residual_m": reg.residual_m, "scale": reg.scale}, components)
-        actions.record_estimate(self.context, "register", T_world_object=reg.T_world_object,
+        record_estimate(self.context, "register", T_world_object=reg.T_world_object,
                                 T_world_palm_functional=reg.T_world_palm_functional,
                                 functional_point_world=reg.functional_point_world, scale=reg.scale)
         return Done({keys.REGISTRATION: reg}, components,

@@ -8,7 +8,7 @@ calibration is a linear model of that residual in the registered object frame,
     f = s * f0 + offset + gain @ (s - 1),
 
 fitted on the training instances' own annotations, from partial views registered exactly as at run time
-(``python -m sim.objects.functional_calibration``; command, seed, figures and the ``provenance:`` block
+(``python -m executive.tools.functional_calibration``; command, seed, figures and the ``provenance:`` block
 naming the instances in the file). The palm keeps
 its canonical offset from the corrected point. A category without ``functional_calibration.yaml`` (or
 with zero coefficients, when they did not help in leave-one-instance-out validation) is left as fitted.
@@ -21,10 +21,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from skills.errors import ConfigError
-from skills.objects.provenance import Provenance, parse_provenance
+from core.errors import ConfigError
+from core.loader import read_yaml
+from core.objects.provenance import Provenance, parse_provenance
 from skills.register.params import ScaledRigidParams
 from skills.register.types import Registration
 
@@ -42,7 +42,7 @@ class FunctionalCalibration:
     offset_m: np.ndarray  # (3,)
     gain_m: np.ndarray  # (3, 3)
     functional_weight: float = 0.0
-    provenance: Provenance | None = None  # the instances it was fitted on (skills.objects.provenance)
+    provenance: Provenance | None = None  # the instances it was fitted on (core.objects.provenance)
 
     @property
     def is_identity(self) -> bool:
@@ -74,10 +74,7 @@ def load_calibration(category_folder: str | Path) -> FunctionalCalibration | Non
     path = Path(category_folder) / FILE_NAME
     if not path.is_file():
         return None
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: malformed YAML: {str(exc).splitlines()[0]}") from None
+    data = read_yaml(path, "functional point calibration")
     if not isinstance(data, dict) or "offset_m" not in data or "gain_m" not in data:
         raise ConfigError(f"{path}: needs offset_m (3 numbers) and gain_m (3x3 numbers)")
     try:
@@ -108,7 +105,8 @@ def check_fitted_for(calibration: FunctionalCalibration | None, params: ScaledRi
     if abs(calibration.functional_weight - params.functional_weight) > 1e-9:
         raise ConfigError(f"{where}: the functional point calibration was fitted for the registration's "
                           f"functional_weight {calibration.functional_weight:g}, the register settings use "
-                          f"{params.functional_weight:g}; refit it with `python -m sim.objects.functional_calibration "
+                          f"{params.functional_weight:g}; refit it with "
+                          f"`python -m executive.tools.functional_calibration "
                           f"--functional-weight {params.functional_weight:g}`")
 
 

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.perceive.icp import sample_model
 from skills.perceive.types import ObjectObservation
 from skills.register.gauss_newton import Terms, gauss_newton_step, pose_of

@@ -5,8 +5,8 @@ from __future__ import annotations
 import threading
 from typing import Any
 
-from executive.blackboard import keys
-from executive.blackboard.skill import Done, Failed, Outcome, SkillBehaviour
+from skills.base import keys
+from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
 from skills.sample.params import SampleParams
 from skills.sample.sampler import sample_supportive_grasps
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 
 NO_SUPPORTIVE_GRASP = "no_supportive_grasp"
 

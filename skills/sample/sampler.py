@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.sample.antipodal import sample_image_pairs
 from skills.sample.contacts import ContactPairs, close_on_mesh, in_friction_cones, side_finger_contacts, sweep_clear
 from skills.sample.params import NO_SUPPORTIVE_GRASP, SampleParams, SampleResult, SupportiveGrasp

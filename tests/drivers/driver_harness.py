@@ -8,9 +8,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from core.robot_config import RobotConfig
 from drivers.client import RobotClient
 from drivers.types import JointStateData, TrajectoryData
-from skills.kinematics.robot_config import RobotConfig
 
 SIM = "sim.backend:SimBackend"
 

@@ -22,6 +22,7 @@ import zenoh
 import zenoh.ext
 from driver_harness import free_port, positions, ramp, toward_middle, wait_for
 
+from core.robot_config import load_robot_config
 from drivers import codec
 from drivers.access import Credentials, CredentialsError, generate_credentials, load_dictionary, read_password_file
 from drivers.client import RobotClient
@@ -33,7 +34,6 @@ from drivers.server_params import ServerParams
 from drivers.types import JointStateData
 from drivers.zconfig import client_config, loopback, open_session
 from executive.monitor import TreePublisher
-from skills.kinematics.robot_config import load_robot_config
 
 ROOT = Path(__file__).resolve().parents[2]
 CFG = load_robot_config()

@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 from driver_harness import free_port
 
+from core.robot_config import load_robot_config
 from drivers.client import RobotClient
 from drivers.zconfig import loopback
 from executive.cli import main
-from skills.kinematics.robot_config import load_robot_config
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -9,13 +9,13 @@ import numpy as np
 import zenoh
 from driver_harness import free_port, positions, ramp, toward_middle, wait_for
 
+from core.robot_config import load_robot_config
 from drivers.client import RobotClient
 from drivers.kinematic_backend import KinematicBackend
 from drivers.serve import ServerProcess, ServeSpec
 from drivers.server import DriverServer
 from drivers.server_params import ServerParams
 from drivers.zconfig import loopback
-from skills.kinematics.robot_config import load_robot_config
 
 CFG = load_robot_config()
 LEFT = CFG.groups["left_arm"]

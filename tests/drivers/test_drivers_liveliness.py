@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from driver_harness import free_port, positions, ramp, toward_middle, wait_for
 
+from core.robot_config import load_robot_config
 from drivers.client import RobotClient
 from drivers.errors import DriverLost
 from drivers.serve import ServerProcess, ServeSpec
 from drivers.server_params import ServerParams
 from drivers.zconfig import loopback
-from skills.kinematics.robot_config import load_robot_config
 
 CFG = load_robot_config()
 LEFT = CFG.groups["left_arm"]

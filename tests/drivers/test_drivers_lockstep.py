@@ -8,12 +8,12 @@ import time
 import numpy as np
 from driver_harness import SIM, free_port, positions, ramp, toward_middle
 
+from core.robot_config import load_robot_config
 from drivers.client import RobotClient
 from drivers.serve import ServerProcess, ServeSpec
 from drivers.server_params import ServerParams
 from drivers.zconfig import loopback
 from sim.scene import CATEGORIES_DIR
-from skills.kinematics.robot_config import load_robot_config
 
 CFG = load_robot_config()
 LEFT = CFG.groups["left_arm"]

@@ -6,9 +6,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from core.robot_config import load_robot_config
 from drivers.safety import check_goal
 from drivers.types import TrajectoryData
-from skills.kinematics.robot_config import load_robot_config
 
 CFG = load_robot_config()
 ARM = CFG.groups["left_arm"]

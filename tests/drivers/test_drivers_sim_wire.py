@@ -14,6 +14,7 @@ import pytest
 import zenoh
 from driver_harness import SIM, free_port, positions, ramp, toward_middle, wait_for
 
+from core.robot_config import load_robot_config
 from drivers import codec
 from drivers.client import RobotClient
 from drivers.codec_camera import decode_camera_info, decode_image, decode_transform
@@ -22,7 +23,6 @@ from drivers.keys import CAPTURE_PARTS
 from drivers.serve import ServerProcess, ServeSpec
 from drivers.types import JointStateData, TrajectoryData
 from drivers.zconfig import loopback
-from skills.kinematics.robot_config import load_robot_config
 
 pytestmark = pytest.mark.slow
 CFG = load_robot_config()

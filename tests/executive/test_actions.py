@@ -8,9 +8,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from executive.blackboard.actions import scaled_limits
-from skills.kinematics.robot_config import load_robot_config
+from core.robot_config import load_robot_config
+from skills.kinematics.ik import solve_ik
 from skills.motion.timing import time_path
+from skills.robot.motion import scaled_limits
 
 
 def test_carrying_speed_scales_the_limits_and_slows_the_motion() -> None:
@@ -51,18 +52,19 @@ def _turned(angle_rad: float, axis: int, p: list[float]) -> np.ndarray:
 def test_the_straight_carry_turns_the_gripper_no_more_than_it_must() -> None:
     import pinocchio as pin
 
-    from executive.blackboard.actions import Kinematics, straight_carry
     from skills.kinematics.collision import CollisionModel
     from skills.kinematics.model import RobotModel
     from skills.motion.timing import time_along
+    from skills.robot.models import Kinematics
+    from skills.robot.motion import straight_carry
 
     cfg = load_robot_config()
     model = RobotModel.from_config(cfg)
     cm = CollisionModel(model)
     cm.set_held_object(0.06, np.array([0.0, 0.0, 0.05]))
     kin = Kinematics(model, cm)
-    a = model.ik("left", _down([0.5, 0.2, 1.0]))
-    b = model.ik("left", _turned(np.radians(-80.0), 0, [0.45, 0.15, 1.1]), q_ref=a.q)
+    a = solve_ik(model, "left", _down([0.5, 0.2, 1.0]))
+    b = solve_ik(model, "left", _turned(np.radians(-80.0), 0, [0.45, 0.15, 1.1]), q_ref=a.q)
     assert a.found and b.found
     q_a = model.with_arm(model.home, "left", a.q)
     start = dict(zip(model.joint_names, q_a.tolist(), strict=True))
@@ -97,8 +99,8 @@ def test_the_straight_carry_turns_the_gripper_no_more_than_it_must() -> None:
 
 def _hand(category: str, closure: float) -> Any:
     """The re-squeezed right hand of ``category``'s functional grasp with every finger ``closure`` of its travel."""
+    from core.objects.category import load_category
     from skills.grasp.inhand import fingers_hold
-    from skills.objects.category import load_category
 
     grasp = load_category(category).grasp
     open_q, closed_q = grasp.open_map(), grasp.closed_map()
@@ -107,7 +109,8 @@ def _hand(category: str, closure: float) -> Any:
 
 
 def test_the_right_hand_hold_is_confirmed_by_a_second_look() -> None:
-    from executive.blackboard.actions import ObjectEvidence, right_hold_verdict
+    from skills.grasp.evidence import ObjectEvidence
+    from skills.grasp.holding import right_hold_verdict
 
     wrapped = _hand("watering_can", 1.0)  # every finger at its closed target: a thin handle, or nothing
     seen, gone = ObjectEvidence(seen=140, seen_through=5), ObjectEvidence(seen=2, seen_through=380)

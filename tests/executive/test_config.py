@@ -6,10 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from executive.config import Attempts, TreeConfig, load_tree_config
-from skills.errors import ConfigError
+from core.errors import ConfigError
+from executive.config import load_tree_config
 from skills.perceive.params import PerceiveParams
 from skills.sample.params import SampleParams
+from trees.config import Attempts, TreeConfig
 
 
 def test_the_shipped_config_loads() -> None:

@@ -18,14 +18,14 @@ import pytest
 import trimesh
 from py_trees.common import Status
 
+from core.errors import InvalidInput
 from drivers.faults import DRIVER_FAULTS, DriverFaults
-from executive.blackboard import keys
 from executive.cli import main
-from executive.config import TreeConfig
 from executive.fault_trial import KINEMATIC, STAND_IN, TrialResult, run_trial
 from executive.faults import FAULTS, REGISTRY, FaultInjector, FaultSpec
 from executive.runner import reset_blackboard
-from skills.errors import InvalidInput
+from skills.base import keys
+from trees.config import TreeConfig
 from trees.regrasp import create_regrasp_tree
 
 # fault -> (verdict, cause or None, branch whose counter shows the recovery or None)
@@ -121,8 +121,8 @@ def test_camera_dropout_recaptures_the_scene_or_takes_the_next_view(event: int, 
 
 def test_real_perception_and_refinement_fail_typed_on_an_all_nan_frame() -> None:
     """What the cheap perceive/refine leaves stand for: the real algorithms on a dropped-out frame."""
-    from skills.kinematics.robot_config import load_robot_config
-    from skills.objects.category import load_category
+    from core.objects.category import load_category
+    from core.robot_config import load_robot_config
     from skills.perceive.geometric import perceive_geometric
     from skills.perceive.params import params_for_category
     from skills.refine.in_hand import refine_in_hand
@@ -172,10 +172,10 @@ def test_strategy_fallback_counts_into_coverage() -> None:
 
 def test_demo_passes_stand_in_faults_to_regrasp_sim() -> None:
     """demo's path: FaultInjector.sim_args() -> `regrasp sim --inject` -> the stand-in injects them."""
+    from core.robot_config import load_robot_config
     from drivers.client import RobotClient
     from drivers.zconfig import loopback
     from executive.commands.demo import free_port, start_stand_in, stop_stand_in, wait_listening
-    from skills.kinematics.robot_config import load_robot_config
 
     injector = FaultInjector.from_specs(["camera_dropout:1", "no_grasp"], seed=0)
     port = free_port()
@@ -195,7 +195,7 @@ RADIUS_M = 0.025
 
 @pytest.fixture(scope="module")
 def cylinder(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from skills.objects.instance import write_instance
+    from core.objects.instance import write_instance
 
     mesh = trimesh.creation.cylinder(radius=RADIUS_M, height=0.24, sections=32)
     return write_instance(tmp_path_factory.mktemp("cyl") / "cylinder", mesh, "spray_bottle", 0.2,

@@ -6,9 +6,9 @@ import py_trees
 import pytest
 from py_trees.common import Status
 
-from executive.blackboard import keys
+from core.errors import InvalidInput
 from executive.faults import FaultInjector, FaultSpec
-from skills.errors import InvalidInput
+from skills.base import keys
 
 
 def test_specs_parse_and_unknown_names_list_the_valid_ones() -> None:
@@ -43,10 +43,10 @@ def test_a_once_fault_fires_one_time_with_its_cause() -> None:
 
 
 def test_injected_registration_fault_takes_the_recapture_branch() -> None:
-    from executive.blackboard.skill import Done, SkillBehaviour
-    from executive.config import TreeConfig
     from executive.runner import reset_blackboard
+    from skills.base.leaf import Done, SkillBehaviour
     from tests.trees.stubs import stub_leaves
+    from trees.config import TreeConfig
     from trees.regrasp import create_regrasp_tree
 
     class Register(SkillBehaviour):  # a real SkillBehaviour so the injector hook runs

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from core.objects.category import load_category
 from executive.replay_in_hand import main, replay
 from sim.backend import SimBackend
-from skills.objects.category import load_category
 from skills.refine.params import InHandParams
 
 

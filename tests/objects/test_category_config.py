@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import yaml
 
-from skills.errors import ConfigError, InvalidInput
-from skills.kinematics.robot_config import load_robot_config
-from skills.objects.category import load_category
-from skills.objects.instance import CATEGORIES
+from core.errors import ConfigError, InvalidInput
+from core.objects.category import load_category
+from core.objects.instance import CATEGORIES
+from core.robot_config import load_robot_config
 
 ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"
 

@@ -17,11 +17,11 @@ import numpy as np
 import pybullet as pb
 import pytest
 
+from core.objects.category import CategoryConfig, load_category
 from sim.backend import SimBackend
 from sim.object_loader import SimObject, quat_from_matrix
 from sim.robot import SimRobot
 from sim.scripted_ik import solve_arm_ik
-from skills.objects.category import CategoryConfig, load_category
 
 LIFT_M = 0.10
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import trimesh
 
+from core.objects.instance import load_instance
 from executive.cli import main
-from skills.objects.instance import load_instance
 from skills.objects.preprocess import surface_distance
 
 

@@ -9,8 +9,8 @@ import pytest
 import trimesh
 from scipy.spatial import cKDTree
 
-from skills.errors import InvalidInput
-from skills.objects.instance import load_instance
+from core.errors import InvalidInput
+from core.objects.instance import load_instance
 from skills.objects.preprocess import preprocess_mesh, subdivide_to_edge, surface_distance
 
 CANONICAL = Path(__file__).resolve().parents[2] / "config" / "categories" / "watering_can" / "canonical"

@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from core.objects.category import load_category
+from core.objects.instance import CATEGORIES, load_instance
 from sim.objects import spray_bottle, watering_can
 from sim.objects.generate import generate_category
 from sim.objects.splits import (
@@ -17,8 +19,6 @@ from sim.objects.splits import (
     build_splits,
     normalised,
 )
-from skills.objects.category import load_category
-from skills.objects.instance import CATEGORIES, load_instance
 from skills.objects.preprocess import surface_distance
 
 ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 import yaml
 
+from core.errors import ConfigError
+from core.objects.category import load_category
+from core.objects.instance import CATEGORIES, load_instance
+from core.objects.provenance import Provenance, category_artifacts, parse_provenance, read_provenance
 from sim.objects.category_files import GRASP_PROVENANCE, PRIOR_SPLITS, sorted_extents
 from sim.objects.splits import TEST_COLOURS
-from skills.errors import ConfigError
-from skills.objects.category import load_category
-from skills.objects.instance import CATEGORIES, load_instance
-from skills.objects.provenance import Provenance, category_artifacts, parse_provenance, read_provenance
 from skills.register.calibration import load_calibration
 
 ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"

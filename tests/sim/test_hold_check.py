@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from sim.hold_check import hold_check, main
+from executive.tools.hold_check import hold_check, main
 
 
 @pytest.mark.slow

@@ -10,12 +10,12 @@ import pybullet as pb
 import pytest
 import trimesh
 
+from core.errors import InvalidInput
+from core.objects.instance import write_instance
 from drivers.backend import Backend
 from drivers.types import TrajectoryData
 from sim.backend import SimBackend
 from sim.trajectory import sample
-from skills.errors import InvalidInput
-from skills.objects.instance import write_instance
 
 
 @pytest.fixture(scope="module")

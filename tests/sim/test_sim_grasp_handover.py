@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 import trimesh
 
+from core.objects.instance import write_instance
 from drivers.types import TrajectoryData
 from sim.backend import SimBackend
 from sim.scripted_ik import solve_arm_ik
-from skills.objects.instance import write_instance
 
 # gripper pointing down, closing across the cylinder (world y at yaw 0), fingers B/C spread along its axis
 R_LEFT_DOWN = np.column_stack([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])

@@ -10,10 +10,10 @@ import pybullet as pb
 import pytest
 import trimesh
 
+from core.errors import InstanceError
+from core.objects.instance import write_instance
 from sim.backend import SimBackend
 from sim.object_loader import load_object
-from skills.errors import InstanceError
-from skills.objects.instance import write_instance
 
 
 @pytest.fixture(scope="module")

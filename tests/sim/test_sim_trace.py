@@ -9,6 +9,7 @@ import numpy as np
 
 from drivers.types import TrajectoryData
 from sim.backend import SimBackend
+from skills.kinematics.ik import solve_ik
 
 
 def test_debug_trace_writes_object_poses_and_command_events(tmp_path: Path) -> None:
@@ -45,8 +46,8 @@ def test_debug_trace_names_hand_links_that_touch_each_other(tmp_path: Path) -> N
         T_left, T_right = model.fk(q0, "left_ee"), model.fk(q0, "right_palm_center")
         mid = 0.5 * (T_left[:3, 3] + T_right[:3, 3])  # the tool frames 12 cm apart in front of the chest
         T_left[:3, 3], T_right[:3, 3] = mid + [0.0, 0.06, 0.0], mid - [0.0, 0.06, 0.0]
-        ik_left = model.ik("left", T_left, q_full=q0, rng=np.random.default_rng(0))
-        ik_right = model.ik("right", T_right, q_full=q0, rng=np.random.default_rng(0))
+        ik_left = solve_ik(model, "left", T_left, q_full=q0, rng=np.random.default_rng(0))
+        ik_right = solve_ik(model, "right", T_right, q_full=q0, rng=np.random.default_rng(0))
         assert ik_left.found and ik_right.found
         b.step(0.2)
         before = path.read_text().splitlines()

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from core.robot_config import load_robot_config
+from skills.kinematics.ik import solve_ik
 from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 
 CFG = load_robot_config()
 MODEL = RobotModel.from_config(CFG)
@@ -21,6 +22,6 @@ def tool_down(p: list[float]) -> np.ndarray:
 
 def left_arm_at(p: list[float]) -> np.ndarray:
     """Full configuration (31,): home, with the left gripper pointing down at ``p`` [m]."""
-    r = MODEL.ik("left", tool_down(p))
+    r = solve_ik(MODEL, "left", tool_down(p))
     assert r.found, r.reason
     return MODEL.with_arm(MODEL.home, "left", r.q)

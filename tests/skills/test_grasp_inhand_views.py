@@ -39,7 +39,7 @@ def test_points_on_the_hand_do_not_count_as_the_object() -> None:
 
 
 def test_evidence_tells_present_absent_and_gone_apart() -> None:
-    from executive.blackboard.actions import ObjectEvidence
+    from skills.grasp.evidence import ObjectEvidence
 
     assert ObjectEvidence(500, 0).present and not ObjectEvidence(500, 900).absent
     hidden = ObjectEvidence(5, 10)  # neither seen nor seen through: the robot hides it

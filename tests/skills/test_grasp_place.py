@@ -7,7 +7,7 @@ import pytest
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.grasp.place import put_down_pose
 
 TABLE_Z = 0.75

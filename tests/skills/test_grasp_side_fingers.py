@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import pytest
 
-from skills.errors import InvalidInput
-from skills.grasp.behaviour import SupportiveGraspParams, gripper_side_fingers
-from skills.grasp.inhand import fingers_hold, missing_side_finger, side_fingers
+from core.errors import InvalidInput
+from core.robot_config import load_robot_config
+from skills.grasp.inhand import fingers_hold, gripper_side_fingers, missing_side_finger, side_fingers
+from skills.grasp.params import SupportiveGraspParams
 from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 
 OPEN = {"a1": -0.3, "a2": 0.0, "b1": -0.3, "b2": 0.0, "c1": -0.3, "c2": 0.0}
 CLOSED = {"a1": 1.0, "a2": 0.3, "b1": 1.0, "b2": 0.3, "c1": 1.0, "c2": 0.3}

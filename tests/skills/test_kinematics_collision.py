@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 from problems import CFG, MODEL, left_arm_at, tool_down
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.kinematics.collision import AllowedContact, CollisionModel, CollisionParams
 from skills.kinematics.distance_field import DistanceField, GridSpec
+from skills.kinematics.ik import solve_ik
 from skills.kinematics.spheres import primitive_spheres
 
 
@@ -24,7 +25,7 @@ def cm() -> CollisionModel:
 def _free_ik(cm: CollisionModel, arm: str, T: np.ndarray, q_base: np.ndarray) -> np.ndarray:
     """A collision-free IK solution (different random seeds until one is free)."""
     for seed in range(30):
-        r = MODEL.ik(arm, T, rng=np.random.default_rng(seed), q_ref=None if seed == 0 else
+        r = solve_ik(MODEL, arm, T, rng=np.random.default_rng(seed), q_ref=None if seed == 0 else
                      np.random.default_rng(seed).uniform(-1.0, 1.0, 7))
         if r.found:
             q = MODEL.with_arm(q_base, arm, r.q)
@@ -95,11 +96,11 @@ def test_observed_points_collide_unless_the_hand_may_touch_them() -> None:
 
 def test_both_hands_at_one_point_is_a_self_collision(cm: CollisionModel) -> None:
     p = [0.45, 0.0, 1.0]
-    rl = MODEL.ik("left", tool_down(p))
+    rl = solve_ik(MODEL, "left", tool_down(p))
     T_r = np.eye(4)
     T_r[:3, :3] = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
     T_r[:3, 3] = p
-    rr = MODEL.ik("right", T_r)
+    rr = solve_ik(MODEL, "right", T_r)
     assert rl.found and rr.found
     q = MODEL.with_arm(MODEL.with_arm(MODEL.home, "left", rl.q), "right", rr.q)
     res = cm.check(q)

@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
+from core.robot_config import load_robot_config
 from skills.kinematics.ik import IkParams, solve_ik
 from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 
 CFG = load_robot_config()
 MODEL = RobotModel.from_config(CFG)
@@ -73,7 +73,7 @@ def test_fk_of_ik_reproduces_the_target(arm: str, seed: int) -> None:
     q[idx] = rng.uniform(MODEL.lower[idx], MODEL.upper[idx])
     frame = MODEL.default_frame(arm)
     T = MODEL.fk(q, frame)
-    r = MODEL.ik(arm, T, rng=rng)
+    r = solve_ik(MODEL, arm, T, rng=rng)
     if r.found:
         T2 = MODEL.fk(MODEL.with_arm(MODEL.home, arm, r.q), frame)
         assert np.linalg.norm(T2[:3, 3] - T[:3, 3]) < 1e-3
@@ -89,7 +89,7 @@ def test_ik_solves_most_reachable_targets_fast() -> None:
         idx = MODEL.group_indices("left")
         q = MODEL.home.copy()
         q[idx] = rng.uniform(MODEL.lower[idx], MODEL.upper[idx])
-        r = MODEL.ik("left", MODEL.fk(q, "left_ee"), rng=rng)
+        r = solve_ik(MODEL, "left", MODEL.fk(q, "left_ee"), rng=rng)
         found += r.found
         if r.found:
             seconds.append(r.seconds)
@@ -110,7 +110,7 @@ def test_ik_returns_the_solution_closest_to_q_ref() -> None:
 def test_ik_rejects_unreachable_target_early() -> None:
     T = np.eye(4)
     T[:3, 3] = [2.0, 0.0, 1.0]
-    r = MODEL.ik("left", T)
+    r = solve_ik(MODEL, "left", T)
     assert not r.found and r.reason.startswith("unreachable") and r.seeds_tried == 0
     assert r.seconds < 0.005
 
@@ -120,7 +120,7 @@ def test_ik_of_index_tip_frame() -> None:
     q[MODEL.group_indices("right")] = [-0.3, 0.6, 0.2, 0.9, 0.1, -0.4, 0.3]
     q[MODEL.index["right_index_joint1"]] = 0.5
     T = MODEL.fk(q, "right_index_tip")
-    r = MODEL.ik("right", T, frame="right_index_tip", q_full=q)
+    r = solve_ik(MODEL, "right", T, frame="right_index_tip", q_full=q)
     assert r.found
     T2 = MODEL.fk(MODEL.with_arm(q, "right", r.q), "right_index_tip")
     assert np.linalg.norm(T2[:3, 3] - T[:3, 3]) < 1e-3

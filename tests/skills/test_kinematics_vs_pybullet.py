@@ -6,8 +6,9 @@ import numpy as np
 import pybullet as pb
 import pytest
 
+from core.robot_config import load_robot_config
+from skills.kinematics.ik import solve_ik
 from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 
 CFG = load_robot_config()
 MODEL = RobotModel.from_config(CFG)
@@ -69,8 +70,8 @@ def test_free_configurations_are_free_in_pybullet() -> None:
         T_l[:3, :3] = np.diag([1.0, -1.0, -1.0])
         T_r[:3, :3] = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
         T_l[:3, 3] = T_r[:3, 3] = [0.45, 0.0, 1.0]
-        q_hit = MODEL.with_arm(MODEL.with_arm(MODEL.home, "left", MODEL.ik("left", T_l).q), "right",
-                               MODEL.ik("right", T_r).q)
+        q_hit = MODEL.with_arm(MODEL.with_arm(MODEL.home, "left", solve_ik(MODEL, "left", T_l).q), "right",
+                               solve_ik(MODEL, "right", T_r).q)
         assert not cm.is_free(q_hit) and left_right_penetration(q_hit) < -0.01
         rng = np.random.default_rng(12)
         checked = 0

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 from problems import CFG, MODEL, left_arm_at, tool_down
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.kinematics.collision import CollisionModel, CollisionParams
 from skills.kinematics.distance_field import GridSpec
+from skills.kinematics.ik import solve_ik
 from skills.kinematics.model import RobotModel
 from skills.motion.cartesian import linear_approach
 from skills.motion.planner import PlannerParams, PlanResult, plan_motion
@@ -88,7 +89,7 @@ def test_goal_in_collision_is_a_reason_not_an_exception(post_world: CollisionMod
 def test_two_arm_plan_over_14_joints() -> None:
     cm = CollisionModel(MODEL, params=CollisionParams(grid=GRID))
     qa = left_arm_at([0.55, 0.30, 0.95])
-    rr = MODEL.ik("right", tool_down([0.55, -0.30, 0.95]))
+    rr = solve_ik(MODEL, "right", tool_down([0.55, -0.30, 0.95]))
     assert rr.found
     qg = MODEL.with_arm(qa, "right", rr.q)
     res = plan_motion(cm, MODEL.home, qg, ("left_arm", "right_arm"),

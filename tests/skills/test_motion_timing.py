@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from skills.errors import InvalidInput
-from skills.kinematics.robot_config import load_robot_config
+from core.errors import InvalidInput
+from core.robot_config import load_robot_config
 from skills.motion.timing import TimedTrajectory, TimingParams, TimingResult, time_along, time_path
 
 CFG = load_robot_config()

@@ -8,10 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
+from core.robot_config import load_robot_config
 from skills.kinematics.collision import CollisionModel
+from skills.kinematics.ik import solve_ik
 from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 from skills.observe.families import contact_fixed, folded, roll_model
 from skills.observe.view_pose import ViewPoseParams, compute_view_pose
 
@@ -35,7 +36,7 @@ def _down(p: list[float]) -> np.ndarray:
 
 def _holding() -> np.ndarray:
     """The left arm just after a top grasp above the table."""
-    r = MODEL.ik("left", _down([0.55, 0.2, 0.85]))
+    r = solve_ik(MODEL, "left", _down([0.55, 0.2, 0.85]))
     assert r.found
     return MODEL.with_arm(MODEL.home, "left", r.q)
 
@@ -146,7 +147,7 @@ def test_the_roll_model_knows_which_contacts_every_roll_shares() -> None:
     model = roll_model(free_cm, MODEL.full_q(None))
     assert model is not None and model.round_joints
     assert model.fold_links == {"left_arm_link5", "left_arm_link7"}
-    in_table = free_cm.check(MODEL.with_arm(MODEL.home, "left", MODEL.ik("left", _down([0.55, 0.2, 0.76])).q))
+    in_table = free_cm.check(MODEL.with_arm(MODEL.home, "left", solve_ik(MODEL, "left", _down([0.55, 0.2, 0.76])).q))
     assert not in_table.free and not contact_fixed(in_table.reason, model)  # the fingers turn with the roll
     idx = MODEL.group_indices("left")
     bent = MODEL.home.copy()

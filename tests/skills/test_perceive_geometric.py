@@ -15,7 +15,7 @@ from test_perceive_render import (
     transformed,
 )
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.perceive.geometric import perceive_geometric
 from skills.perceive.params import PerceiveParams, extent_range_from_mesh
 

@@ -10,10 +10,11 @@ import pytest
 import trimesh
 from test_sample_grasps import TABLE_Z, cylinder_mesh, cylinder_pose
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
+from core.robot_config import load_robot_config
 from skills.kinematics.collision import AllowedContact, CollisionModel
+from skills.kinematics.ik import solve_ik
 from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 from skills.plan_handover import (
     HANDOVER_INFEASIBLE,
     HandoverParams,
@@ -204,7 +205,7 @@ def test_the_chosen_handover_reaches_the_right_hands_pregrasp_too(scene, robot, 
     T_pre = plan.f_star.copy()
     T_pre[:3, 3] += plan.f_star[:3, :3] @ np.asarray(offset)
     q_full = robot.with_arm(robot.full_q(None), "right", plan.q_right)
-    assert robot.ik("right", T_pre, q_ref=plan.q_right, q_full=q_full).found
+    assert solve_ik(robot, "right", T_pre, q_ref=plan.q_right, q_full=q_full).found
     # an offset no arm can reach leaves nothing feasible, and says why
     far = plan_handover(grasps, f, robot, collision, HandoverParams(seed=0),
                         T_world_object=T_obj, functional_pregrasp_offset_m=(-3.0, 0.0, 0.0))
@@ -329,7 +330,7 @@ def test_supportive_grasps_are_checked_with_the_fingers_they_come_down_with(robo
     wide as the grasp needs), not to the open preset of planning time: on the lying canonical can a grasp
     whose wide-open fingers reach into the table is kept, and the kept grasps' IK solutions are free with
     their own fingers."""
-    from skills.objects.category import load_category
+    from core.objects.category import load_category
     from skills.plan_handover.params import left_fingers
 
     cat = load_category("watering_can")
@@ -355,7 +356,7 @@ def test_supportive_grasps_are_checked_with_the_fingers_they_come_down_with(robo
     home = robot.full_q(None)
     kept = 0
     for g in grasps:
-        ik = robot.ik("left", g.T_world_grasp, q_ref=home[robot.group_indices("left")], q_full=home,
+        ik = solve_ik(robot, "left", g.T_world_grasp, q_ref=home[robot.group_indices("left")], q_full=home,
                       rng=np.random.default_rng(0))
         if not ik.found:
             continue

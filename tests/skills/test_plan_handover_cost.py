@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.plan_handover import joint_limit_proximity_cost, proximity_terms
 from skills.plan_handover.transforms import sample_local_transforms, sample_transforms
 

@@ -8,7 +8,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 from test_perceive_render import HEAD_CAMERA, intrinsics, look_at, pose, render_depth, spray_like_mesh, transformed
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.refine.correction import applied_in_hand_pose, corrected_functional_grasp, corrected_object_pose
 from skills.refine.in_hand import refine_in_hand
 from skills.refine.params import InHandParams

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from core.errors import ConfigError
 from executive.cli import main
-from sim.objects.functional_calibration import fit, leave_one_instance_out
-from skills.errors import ConfigError
+from executive.tools.functional_calibration import fit, leave_one_instance_out
 from skills.register.calibration import FILE_NAME, FunctionalCalibration, load_calibration
 from skills.register.scaled_rigid import scaled_rigid_warp
 from skills.register.types import Registration

@@ -18,7 +18,7 @@ from test_perceive_render import (
     transformed,
 )
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.perceive.cloud import depth_to_world
 from skills.register.params import ScaledRigidParams
 from skills.register.scaled_rigid import register_scaled_rigid

@@ -14,7 +14,7 @@ import pytest
 import trimesh
 from scipy.spatial import cKDTree
 
-from skills.errors import InvalidInput
+from core.errors import InvalidInput
 from skills.sample import NO_SUPPORTIVE_GRASP, SampleParams, sample_supportive_grasps
 from skills.sample.contacts import close_on_mesh, side_finger_contacts, sweep_clear
 from skills.sample.sampler import MESH_CACHE_SIZE, _spread_order, clear_mesh_cache, mesh_data

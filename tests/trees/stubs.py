@@ -7,8 +7,8 @@ from collections.abc import Callable
 import py_trees
 from py_trees.common import Access, Status
 
-from executive.blackboard import keys
-from executive.blackboard.failures import FailureRecord
+from core.failures import FailureRecord
+from skills.base import keys
 from trees.regrasp import STAGES
 
 

@@ -1,5 +1,5 @@
 # functional point calibration of the scaled rigid registration (skills/register/calibration.py)
-made_by: python -m sim.objects.functional_calibration --category spray_bottle --seed
+made_by: python -m executive.tools.functional_calibration --category spray_bottle --seed
   0
 model: linear, ridge 0.01
 views:
@@ -36,7 +36,7 @@ gain_m:
   - 0.017152
   - 0.009569
 provenance:
-  command: python -m sim.objects.functional_calibration --category spray_bottle --seed
+  command: python -m executive.tools.functional_calibration --category spray_bottle --seed
     0
   seed: 0
   instances:

@@ -1,5 +1,5 @@
 # functional point calibration of the scaled rigid registration (skills/register/calibration.py)
-made_by: python -m sim.objects.functional_calibration --category watering_can --seed
+made_by: python -m executive.tools.functional_calibration --category watering_can --seed
   0 --functional-weight 20
 model: offset
 views:
@@ -45,7 +45,7 @@ gain_m:
   - 0.0
   - 0.0
 provenance:
-  command: python -m sim.objects.functional_calibration --category watering_can --seed
+  command: python -m executive.tools.functional_calibration --category watering_can --seed
     0 --functional-weight 20
   seed: 0
   instances:

@@ -27,10 +27,10 @@ from typing import Any
 import py_trees
 from py_trees.common import Access, Status
 
+from core.failures import FailureRecord
 from drivers.errors import DecodeError, DriverLost, DriverTimeout, EStopActive, GoalRejected
-from executive.blackboard import keys
-from executive.blackboard.context import SkillContext
-from executive.blackboard.failures import FailureRecord
+from skills.base import keys
+from skills.base.context import SkillContext
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@
       hold_joints: [...]                # optional: joints that must stop short of ``closed`` for the grasp to hold
     supportive_gripper: {width_min_m: a, width_max_m: b}   # object widths the left gripper may close on
     perception: {extent_min_m: [l, m, s], extent_max_m: [l, m, s]}  # sorted extents of the object [m]
-    provenance: {command: ..., seed: ..., instances: [...], parts: {...}}  # optional: skills.objects.provenance
+    provenance: {command: ..., seed: ..., instances: [...], parts: {...}}  # optional: core.objects.provenance
 """
 
 from __future__ import annotations
@@ -26,12 +26,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from skills.errors import ConfigError, InvalidInput, check_mapping
-from skills.objects.instance import CATEGORIES, Instance, load_instance
-from skills.objects.provenance import Provenance, parse_provenance
-from skills.objects.splits import SPLITS
+from core.errors import ConfigError, InvalidInput
+from core.loader import check_keys, read_yaml
+from core.objects.instance import CATEGORIES, Instance, load_instance
+from core.objects.provenance import Provenance, parse_provenance
+from core.objects.splits import SPLITS
 
 CATEGORIES_ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"
 _TOP = {"category", "canonical", "functional_grasp", "supportive_gripper", "perception"}
@@ -120,7 +120,7 @@ def pose_from_xyz_quat(xyz: np.ndarray, quat_xyzw: np.ndarray) -> np.ndarray:
 
 
 def _keys(where: str, data: Any, valid: set[str]) -> dict[str, Any]:
-    return check_mapping(where, data, valid)
+    return check_keys(where, data, valid)
 
 
 def _array(where: str, value: Any, n: int) -> np.ndarray:
@@ -175,10 +175,7 @@ def load_category(name: str, root: str | Path | None = None) -> CategoryConfig:
     path = folder / "category.yaml"
     if not path.is_file():
         raise ConfigError(f"category config not found: {path}")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: malformed YAML: {str(e).splitlines()[0]}") from e
+    data = read_yaml(path, "category config")
     optional = {k: data.pop(k) for k in _TOP_OPTIONAL if isinstance(data, dict) and k in data}
     try:
         data = _keys(str(path), data, _TOP)

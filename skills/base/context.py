@@ -21,15 +21,15 @@ class SkillFaults(Protocol):
 class SkillContext:
     """Shared, long-lived resources of one tree run.
 
-    The robot and collision models are per worker thread (``executive.blackboard.actions.kinematics``):
+    The robot and collision models are per worker thread (``skills.robot.models.kinematics``):
     pinocchio's Data is not thread-safe.
 
     Attributes:
         client: drivers.client.RobotClient connected to the driver (None in offline tests).
         pool: worker pool running the skills' heavy work off the tick thread.
-        robot: skills.kinematics.robot_config.RobotConfig.
-        category: skills.objects.category.CategoryConfig of the object category.
-        tree: executive.config.TreeConfig (skill parameters, attempt bounds).
+        robot: core.robot_config.RobotConfig.
+        category: core.objects.category.CategoryConfig of the object category.
+        tree: trees.config.TreeConfig (skill parameters, attempt bounds).
         rng: the run's seeded generator (DESIGN.md §3).
         injector: fault injection hooks, or None.
         recorder: run record writer (images, events), or None.

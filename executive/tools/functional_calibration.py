@@ -9,9 +9,9 @@ seeded); the residual of the instance's own annotated functional point in the re
 (median over the views), each only with enough training instances left (``MIN_INSTANCES``); the best
 is written to ``config/categories/<category>/functional_calibration.yaml``
 with the command, seed, figures and a ``provenance:`` block naming the training instances whose views
-were fitted (:mod:`skills.objects.provenance`). Held-out instances are never used.
+were fitted (:mod:`core.objects.provenance`). Held-out instances are never used.
 
-    python -m sim.objects.functional_calibration --category spray_bottle --seed 0
+    python -m executive.tools.functional_calibration --category spray_bottle --seed 0
 
 ``--check-validation`` writes nothing: it scores the committed file and every candidate model (refitted on
 the training views of this run) on the validation instances' views, registered the same way.
@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from skills.objects.provenance import Provenance
+from core.objects.provenance import Provenance
 from skills.register.calibration import FILE_NAME
 
 YAWS_DEG = {"spray_bottle": (-45.0, 0.0, 45.0), "watering_can": (-30.0, 0.0, 30.0)}
@@ -43,9 +43,9 @@ def residuals(category: str, seed: int, functional_weight: float = 0.0, split: s
     ``functional_weight``: the registration's weight of the model points near the functional point
     (``ScaledRigidParams.functional_weight``; the run's value is the tree config's ``register`` setting).
     """
+    from core.objects.category import load_category
+    from core.objects.instance import load_instance
     from sim.backend import SimBackend
-    from skills.objects.category import load_category
-    from skills.objects.instance import load_instance
     from skills.perceive.geometric import perceive_geometric
     from skills.perceive.params import params_for_category
     from skills.register.params import ScaledRigidParams
@@ -113,7 +113,7 @@ def error_mm(rows: list[dict[str, Any]], offset: np.ndarray, gain: np.ndarray) -
 def check_validation(category: str, seed: int, functional_weight: float) -> dict[str, Any]:
     """The committed calibration and every candidate model (fitted on this run's training views) scored on the
     validation views: the functional point error after the correction. Writes nothing."""
-    from skills.objects.category import load_category
+    from core.objects.category import load_category
     from skills.register.calibration import load_calibration
 
     committed = load_calibration(load_category(category).folder)
@@ -134,7 +134,7 @@ def check_validation(category: str, seed: int, functional_weight: float) -> dict
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m sim.objects.functional_calibration",
+    parser = argparse.ArgumentParser(prog="python -m executive.tools.functional_calibration",
                                      description="fit the functional point calibration on the training instances")
     parser.add_argument("--category", required=True, choices=tuple(YAWS_DEG))
     parser.add_argument("--seed", type=int, default=0)
@@ -162,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
         "loo_median_mm": round(1000 * float(np.median(e)), 1), "loo_mean_mm": round(1000 * float(np.mean(e)), 1)}
         for (m, lam), e in scores.items()}
     out = Path("config/categories") / args.category / FILE_NAME
-    made_by = (f"python -m sim.objects.functional_calibration --category {args.category} --seed {args.seed}"
+    made_by = (f"python -m executive.tools.functional_calibration --category {args.category} --seed {args.seed}"
                + (f" --functional-weight {args.functional_weight:g}" if args.functional_weight else ""))
     provenance = Provenance(made_by, args.seed, tuple(sorted({f"train/{r['instance']}" for r in rows})))
     doc = {

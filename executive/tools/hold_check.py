@@ -1,6 +1,6 @@
 """How an object held still by the supportive gripper creeps: a scripted grasp in the stand-in, for debugging only.
 
-``.venv/bin/python -m sim.hold_check [--category C] [--instance NAME] [--shift M] [--seconds S]
+``.venv/bin/python -m executive.tools.hold_check [--category C] [--instance NAME] [--shift M] [--seconds S]
 [--spinning-friction F] [--squeeze-rad R] [--release-lag R] [--side-regrasp M]``
 
 The object lies as in a demo scene (yaw 0: body axis along world x). The left gripper comes from above, 3 cm below
@@ -29,16 +29,15 @@ import pybullet as pb
 from scipy.spatial.transform import Rotation
 
 import sim.robot as sim_robot
+from core.errors import InvalidInput
+from core.robot_config import load_robot_config
 from drivers.types import TrajectoryData
 from sim.backend import SimBackend
 from sim.evaluate import supportive_fingers
 from sim.hands import SUPPORTIVE_RELEASE_LAG_RAD, HandController, HandParams
 from sim.scripted_ik import solve_arm_ik
-from skills.errors import InvalidInput
-from skills.grasp.behaviour import gripper_side_fingers
-from skills.grasp.inhand import fingers_hold, missing_side_finger
+from skills.grasp.inhand import fingers_hold, gripper_side_fingers, missing_side_finger
 from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 
 LIFT_M = 0.15  # lift above the grasp [m]
 DEPTH_M = 0.03  # the tool frame this far below the object's top [m]

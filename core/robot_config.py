@@ -11,11 +11,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
+from core.errors import ConfigError
+from core.loader import check_keys, read_yaml
 
-from skills.errors import ConfigError
-
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
+CONFIG_DIR = Path(__file__).resolve().parents[1] / "config"
 DEFAULT_ROBOT_YAML = CONFIG_DIR / "robot.yaml"
 GROUPS = ("left_arm", "right_arm", "left_hand", "right_hand")
 _TOP_KEYS = {"name", "urdf", "groups", "limits", "frames", "camera", "home", "table", "hands"}
@@ -104,17 +103,6 @@ class RobotConfig:
         raise ConfigError(f"unknown joint {joint!r}; valid joints: {', '.join(self.joint_names)}")
 
 
-def _check_keys(section: str, data: Any, allowed: set[str], required: set[str] | None = None) -> None:
-    if not isinstance(data, dict):
-        raise ConfigError(f"{section}: expected a mapping, got {type(data).__name__}")
-    unknown = set(data) - allowed
-    if unknown:
-        raise ConfigError(f"{section}: unknown key(s) {sorted(unknown)}; valid keys: {sorted(allowed)}")
-    missing = (allowed if required is None else required) - set(data)
-    if missing:
-        raise ConfigError(f"{section}: missing key(s) {sorted(missing)}")
-
-
 def urdf_joint_limits(urdf_path: Path) -> dict[str, tuple[float, float, float]]:
     """Revolute/prismatic joints of a URDF: name -> (lower, upper, velocity)."""
     try:
@@ -143,26 +131,21 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
             the URDF, or velocity limits looser than the URDF's.
     """
     path = Path(path) if path is not None else DEFAULT_ROBOT_YAML
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as e:
-        raise ConfigError(f"cannot read robot config {path}: {e.strerror}") from e
-    except yaml.YAMLError as e:
-        raise ConfigError(f"malformed YAML in {path}: {str(e).splitlines()[0]}") from e
-    _check_keys(str(path), data, _TOP_KEYS, _TOP_KEYS - {"hands"})
-    _check_keys("groups", data["groups"], set(GROUPS))
-    _check_keys("limits", data["limits"], set(GROUPS))
-    _check_keys("frames", data["frames"], _FRAME_KEYS)
-    _check_keys("camera", data["camera"], _CAMERA_KEYS)
-    _check_keys("home", data["home"], set(GROUPS))
-    _check_keys("table", data["table"], {"center_xyz", "size_xyz"})
+    data = read_yaml(path, "robot config")
+    check_keys(str(path), data, _TOP_KEYS - {"hands"}, {"hands"})
+    check_keys("groups", data["groups"], set(GROUPS))
+    check_keys("limits", data["limits"], set(GROUPS))
+    check_keys("frames", data["frames"], _FRAME_KEYS)
+    check_keys("camera", data["camera"], _CAMERA_KEYS)
+    check_keys("home", data["home"], set(GROUPS))
+    check_keys("table", data["table"], {"center_xyz", "size_xyz"})
     urdf_path = (path.parent / data["urdf"]).resolve()
     urdf = urdf_joint_limits(urdf_path)
     groups = {g: tuple(str(j) for j in data["groups"][g]) for g in GROUPS}
     limits: dict[str, JointLimit] = {}
     home: dict[str, float] = {}
     for g in GROUPS:
-        _check_keys(f"limits.{g}", data["limits"][g], _LIMIT_KEYS)
+        check_keys(f"limits.{g}", data["limits"][g], _LIMIT_KEYS)
         lim = data["limits"][g]
         if len(data["home"][g]) != len(groups[g]):
             raise ConfigError(f"home.{g}: {len(data['home'][g])} values for {len(groups[g])} joints")
@@ -182,7 +165,7 @@ def load_robot_config(path: str | Path | None = None) -> RobotConfig:
     for side, presets in (data.get("hands") or {}).items():
         if side not in ("left", "right"):
             raise ConfigError(f"hands: unknown side {side!r}; valid sides: left, right")
-        _check_keys(f"hands.{side}", presets, _HAND_PRESETS, set())
+        check_keys(f"hands.{side}", presets, set(), _HAND_PRESETS)
         joints = groups[f"{side}_hand"]
         hands[side] = {}
         for preset, values in presets.items():

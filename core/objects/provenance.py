@@ -24,10 +24,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from skills.errors import ConfigError, check_mapping
-from skills.objects.splits import SPLITS
+from core.errors import ConfigError
+from core.loader import check_keys, read_yaml
+from core.objects.splits import SPLITS
 
 KEY = "provenance"
 SIDECAR_SUFFIX = ".provenance.yaml"
@@ -80,7 +79,7 @@ def parse_provenance(where: str, data: Any) -> Provenance:
         ConfigError: not a mapping, unknown or missing keys, a bad seed, an instance not named
             ``<split>/<name>`` with a known split, or parts' instances missing from the union.
     """
-    data = check_mapping(where, data, _REQUIRED, _OPTIONAL)
+    data = check_keys(where, data, _REQUIRED, _OPTIONAL)
     command = data["command"]
     if not isinstance(command, str) or not command.strip():
         raise ConfigError(f"{where}.command: expected the command line that made it, got {command!r}")
@@ -124,10 +123,7 @@ def read_provenance(artifact: str | Path) -> Provenance:
     path = record_path(Path(artifact))
     if not path.is_file():
         raise ConfigError(f"{artifact}: no provenance (expected a '{KEY}:' block in {path})")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: malformed YAML: {str(e).splitlines()[0]}") from e
+    data = read_yaml(path, "artifact")
     if not isinstance(data, dict) or KEY not in data:
         raise ConfigError(f"{artifact}: no provenance (expected a '{KEY}:' block in {path})")
     return parse_provenance(f"{path}: {KEY}", data[KEY])

@@ -9,7 +9,7 @@ Each leaf registers the keys it reads and writes with an access mode. Values:
 - ``direct``: a direct functional-grasp plan from the table, when reachable.
 - ``in_hand``: the refined in-hand object pose (skills.refine InHandResult).
 - ``view_frame``: the capture at the view pose.
-- ``failure``: the last executive.blackboard.failures.FailureRecord (None before any).
+- ``failure``: the last core.failures.FailureRecord (None before any).
 - ``failures``: every failure record, in order.
 - ``timings``: {component: seconds}, the paper's Table II components, summed over attempts.
 - ``stages``: {stage: {"seconds": s, "attempts": n}}.

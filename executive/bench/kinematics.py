@@ -1,27 +1,29 @@
-"""Timing figures of the kinematics/motion/observe rooms on this machine.
+"""``regrasp bench kinematics``: timing figures of the kinematics, motion and view-pose rooms on this machine.
 
-Run: ``.venv/bin/python -m skills.kinematics.bench [--seed N]`` (prints JSON; wall-clock and
-process CPU seconds, medians over repetitions). Scenarios are fixed and seeded; nothing is
-hard-coded but the scene (the table of ``robot.yaml`` and a post of points).
+Prints JSON (``--json FILE`` writes it too): wall-clock and process CPU seconds, medians over repetitions.
+Scenarios are fixed and seeded; nothing is hard-coded but the scene (the table of ``robot.yaml`` and a post of points).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from core.robot_config import load_robot_config
+from executive.bench import emit
 from skills.kinematics.collision import CollisionModel, CollisionParams
 from skills.kinematics.distance_field import GridSpec
+from skills.kinematics.ik import solve_ik
 from skills.kinematics.model import RobotModel
-from skills.kinematics.robot_config import load_robot_config
 from skills.motion.planner import plan_motion
 from skills.motion.timing import time_path
 from skills.observe.view_pose import ViewPoseParams, compute_view_pose
+
+HELP = "IK, collision, planning, timing and view-pose figures of this machine (seconds, medians)"
 
 
 def _down(p: list[float]) -> np.ndarray:
@@ -42,7 +44,7 @@ def _timed(fn: Callable[[], Any], n: int) -> tuple[float, float, Any]:
     return float(np.median(wall)), float(np.median(cpu)), out
 
 
-def run(seed: int) -> dict[str, Any]:
+def measure(seed: int) -> dict[str, Any]:
     """All figures as a dict (seconds unless named otherwise)."""
     rng = np.random.default_rng(seed)
     cfg = load_robot_config()
@@ -56,7 +58,7 @@ def run(seed: int) -> dict[str, Any]:
         idx = robot.group_indices(arm)
         q = robot.home.copy()
         q[idx] = rng.uniform(robot.lower[idx], robot.upper[idx])
-        r = robot.ik(arm, robot.fk(q, robot.default_frame(arm)), rng=rng)
+        r = solve_ik(robot, arm, robot.fk(q, robot.default_frame(arm)), rng=rng)
         (ok_s if r.found else fail_s).append(r.seconds)
     out["ik"] = {"trials": 300, "found": len(ok_s), "found_median_s": float(np.median(ok_s)),
                  "not_found_median_s": float(np.median(fail_s)) if fail_s else None}
@@ -73,8 +75,8 @@ def run(seed: int) -> dict[str, Any]:
     # planning around a post of points (left arm) and its timing
     post_cm = CollisionModel(robot, params=CollisionParams(grid=GridSpec((0.2, -0.5, 0.7), (0.9, 0.7, 1.3), 0.01)))
     post_cm.set_static_points(np.mgrid[0.50:0.60:0.01, 0.15:0.20:0.01, 0.75:1.05:0.01].reshape(3, -1).T)
-    qa = robot.with_arm(robot.home, "left", robot.ik("left", _down([0.55, 0.40, 0.95])).q)
-    qb = robot.with_arm(robot.home, "left", robot.ik("left", _down([0.55, -0.05, 0.95])).q)
+    qa = robot.with_arm(robot.home, "left", solve_ik(robot, "left", _down([0.55, 0.40, 0.95])).q)
+    qb = robot.with_arm(robot.home, "left", solve_ik(robot, "left", _down([0.55, -0.05, 0.95])).q)
     plans, plan_cpu = [], []
     for _ in range(5):
         c0 = time.process_time()
@@ -90,7 +92,7 @@ def run(seed: int) -> dict[str, Any]:
                             "trajectory_duration_s": timed.trajectory.duration_s}
     # view pose: holding an object after a top grasp; the closed-form family search and the
     # numeric IK per candidate
-    q_hold = robot.with_arm(robot.home, "left", robot.ik("left", _down([0.55, 0.2, 0.85])).q)
+    q_hold = robot.with_arm(robot.home, "left", solve_ik(robot, "left", _down([0.55, 0.2, 0.85])).q)
     vp: dict[str, Any] = {}
     for name, held in (("no_held_object", None), ("held_sphere_8cm", 0.08)):
         vcm = CollisionModel(robot)
@@ -111,12 +113,11 @@ def run(seed: int) -> dict[str, Any]:
     return out
 
 
-def main() -> None:
-    """CLI entry: print the figures as JSON."""
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--seed", type=int, default=0)
-    print(json.dumps(run(ap.parse_args().seed), indent=2))
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """No flags beyond the common ``--seed`` and ``--json``."""
 
 
-if __name__ == "__main__":
-    main()
+def run(args: argparse.Namespace) -> int:
+    """``regrasp bench kinematics``: print (and write) the figures of :func:`measure`."""
+    emit(measure(int(getattr(args, "seed", 0) or 0)), getattr(args, "json", None))
+    return 0

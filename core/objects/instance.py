@@ -5,7 +5,7 @@ An instance folder holds ``mesh.obj`` (or ``.stl``/``.ply``; metres, category fr
 ``functional_axis``. Optional keys: ``name``, ``color_rgba``, ``split`` (train/validation/test, or
 canonical for a category's canonical copy), ``params`` (generator parameters), ``source`` (how it was
 made) and ``provenance`` (a derived instance, such as the canonical copy: the instances it was chosen
-from, :mod:`skills.objects.provenance`).
+from, :mod:`core.objects.provenance`).
 """
 
 from __future__ import annotations
@@ -17,8 +17,9 @@ from typing import Any
 import numpy as np
 import yaml
 
-from skills.errors import ConfigError, InstanceError, check_mapping
-from skills.objects.provenance import Provenance, parse_provenance
+from core.errors import ConfigError, InstanceError
+from core.loader import check_keys, read_yaml
+from core.objects.provenance import Provenance, parse_provenance
 
 CATEGORIES = ("spray_bottle", "watering_can")
 MESH_SUFFIXES = (".obj", ".stl", ".ply")
@@ -95,11 +96,8 @@ def load_instance(folder: str | Path, check_mesh: bool = True) -> Instance:
         raise InstanceError(f"instance folder not found: {folder}")
     if not yml.is_file():
         raise InstanceError(f"{folder}: missing instance.yaml")
-    try:
-        data = yaml.safe_load(yml.read_text())
-    except yaml.YAMLError as e:
-        raise InstanceError(f"{yml}: malformed YAML: {str(e).splitlines()[0]}") from e
-    data = check_mapping(str(yml), data, _REQUIRED, _OPTIONAL, InstanceError)
+    data = read_yaml(yml, "instance", InstanceError)
+    data = check_keys(str(yml), data, _REQUIRED, _OPTIONAL, InstanceError)
     category = str(data["category"])
     if category not in CATEGORIES:
         raise InstanceError(f"{yml}: unknown category {category!r}; valid categories: {', '.join(CATEGORIES)}")
