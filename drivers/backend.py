@@ -15,7 +15,8 @@ from __future__ import annotations
 from typing import Any, Protocol
 
 from core.robot_config import JointLimit
-from drivers.types import HandResult, JointStateData, RgbdFrame, TrajectoryData
+from core.trajectory import TrajectoryData
+from drivers.types import HandResult, JointStateData, RgbdFrame
 
 
 class Backend(Protocol):

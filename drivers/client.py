@@ -21,6 +21,7 @@ import numpy as np
 import zenoh
 
 from core.robot_config import RobotConfig
+from core.trajectory import TrajectoryData
 from drivers import codec
 from drivers.access import Credentials
 from drivers.clock import REALTIME
@@ -35,7 +36,7 @@ from drivers.errors import (
     ZenohConfigError,
 )
 from drivers.keys import CAPTURE_PARTS, Keys
-from drivers.types import HandResult, JointStateData, RgbdFrame, TrajectoryData
+from drivers.types import HandResult, JointStateData, RgbdFrame
 from drivers.zconfig import DEFAULT_PORT, client_config, loopback, open_session
 
 log = logging.getLogger(__name__)

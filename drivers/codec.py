@@ -14,8 +14,9 @@ from typing import Any
 import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
+from core.trajectory import TrajectoryData
 from drivers.errors import DecodeError
-from drivers.types import JointStateData, TrajectoryData
+from drivers.types import JointStateData
 
 TYPESTORE = get_typestore(Stores.ROS2_HUMBLE)
 _T = TYPESTORE.types

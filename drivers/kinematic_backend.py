@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from core.robot_config import JointLimit, RobotConfig
-from drivers.types import HandResult, JointStateData, RgbdFrame, TrajectoryData
+from core.trajectory import TrajectoryData
+from drivers.types import HandResult, JointStateData, RgbdFrame
 
 
 def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from core.robot_config import JointLimit
-from drivers.types import TrajectoryData
+from core.trajectory import TrajectoryData
 
 
 @dataclass(frozen=True)

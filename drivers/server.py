@@ -28,6 +28,7 @@ import zenoh
 
 from core.errors import InvalidInput
 from core.robot_config import RobotConfig
+from core.trajectory import TrajectoryData
 from drivers import codec
 from drivers.backend import Backend
 from drivers.clock import LOCKSTEP, REALTIME
@@ -39,7 +40,6 @@ from drivers.keys import HAND_SIDES, Keys
 from drivers.safety import LimitTable, check_goal
 from drivers.server_params import ServerParams
 from drivers.shm import ShmPool
-from drivers.types import TrajectoryData
 from drivers.zconfig import DEFAULT_PORT, loopback, open_session, router_config
 
 log = logging.getLogger(__name__)

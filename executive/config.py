@@ -1,4 +1,4 @@
-"""Loading the tree configuration: ``config/trees/<tree>.yaml`` into a :class:`trees.config.TreeConfig`, its skill
+"""Loading the tree configuration: ``config/trees/<tree>.yaml`` into a :class:`core.tree_config.TreeConfig`, its skill
 sections checked against the skills' parameter types and its calibrations against the category files."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from core.errors import ConfigError
 from core.loader import build_dataclass, read_yaml
 from core.objects.instance import CATEGORIES
 from core.robot_config import CONFIG_DIR
-from trees.config import TreeConfig
+from core.tree_config import TreeConfig
 
 T = TypeVar("T")
 

@@ -17,9 +17,9 @@ import py_trees
 from py_trees.common import Status
 
 from core.failures import FailureRecord
+from core.tree_config import TreeConfig
 from skills.base import keys
 from skills.base.context import SkillContext
-from trees.config import TreeConfig
 
 TickHook = Callable[[py_trees.trees.BehaviourTree], None]
 

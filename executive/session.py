@@ -17,6 +17,7 @@ from py_trees.common import Status
 
 from core.failures import FailureRecord, jsonable
 from core.robot_config import RobotConfig, load_robot_config
+from core.tree_config import TreeConfig
 from drivers.clock import LOCKSTEP
 from executive.config import load_tree_config
 from executive.progress import Progress
@@ -24,7 +25,6 @@ from executive.record import RunRecorder
 from executive.runner import Runner
 from skills.base import keys
 from skills.base.context import SkillContext
-from trees.config import TreeConfig
 
 
 @dataclass

@@ -17,7 +17,8 @@ import numpy as np
 from core.errors import InvalidInput
 from core.objects.instance import Instance, load_instance
 from core.robot_config import JointLimit, RobotConfig
-from drivers.types import HandResult, JointStateData, RgbdFrame, TrajectoryData
+from core.trajectory import TrajectoryData
+from drivers.types import HandResult, JointStateData, RgbdFrame
 from sim import evaluate as ev
 from sim.camera import HeadCamera
 from sim.hands import SUPPORTIVE_RELEASE_LAG_RAD, HandController, HandParams

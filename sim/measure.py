@@ -17,7 +17,7 @@ import numpy as np
 import trimesh
 
 from core.objects.instance import load_instance, write_instance
-from drivers.types import TrajectoryData
+from core.trajectory import TrajectoryData
 from sim.backend import SimBackend
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drivers.types import TrajectoryData
+from core.trajectory import TrajectoryData
 
 
 def sample(traj: TrajectoryData, t_s: float) -> tuple[np.ndarray, np.ndarray]:

@@ -37,7 +37,7 @@ from typing import Any
 import py_trees
 
 from core.failures import FailureRecord
-from trees.config import TreeConfig
+from core.tree_config import TreeConfig
 from trees.idioms import Fallback, Guard, RetryOnCause
 
 LeafFactory = Callable[[], py_trees.behaviour.Behaviour]

@@ -23,9 +23,9 @@ import numpy as np
 
 from core.errors import InvalidInput
 from core.robot_config import RobotConfig, load_robot_config
+from core.trajectory import TrajectoryData
 from drivers.client import RobotClient
 from drivers.serve import KINEMATIC, ServerProcess, ServeSpec
-from drivers.types import TrajectoryData
 from drivers.zconfig import loopback
 from executive.bench import emit
 

@@ -27,7 +27,7 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, Future
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -57,13 +57,15 @@ def build_tree(category: str, seed: int) -> Any:
     """The regrasp tree set up like a run, on a blackboard of its own, with no driver and a parked pool."""
     from core.objects.category import load_category
     from core.robot_config import load_robot_config
+    from drivers.client import RobotClient
     from executive.config import load_tree_config
     from executive.runner import Runner
     from skills.base.context import SkillContext
     from trees.regrasp import create_regrasp_tree
 
     cfg = load_tree_config().for_category(category)
-    context = SkillContext(client=None, pool=ParkedPool(), robot=load_robot_config(),
+    no_driver = cast(RobotClient, None)  # the parked pool never runs a leaf's work, so nothing calls the driver
+    context = SkillContext(client=no_driver, pool=ParkedPool(), robot=load_robot_config(),
                            category=load_category(category), tree=cfg, rng=np.random.default_rng(seed))
     runner = Runner(create_regrasp_tree(cfg), context, cfg)
     runner.setup()

@@ -37,6 +37,7 @@ from core.errors import InvalidInput
 from core.failures import jsonable
 from core.geometry import translation
 from core.objects.instance import CATEGORIES
+from skills.plan_handover.problem import registration_problem
 
 HELP = ("compute of grasp sampling, handover pose and view pose on the paper's scenes (median, p90), and the "
         "carry from the view pose to h*")
@@ -93,7 +94,7 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
     from skills.kinematics.ik import solve_ik
     from skills.observe.view_pose import ViewPoseParams, compute_view_pose
     from skills.plan_handover.algorithm import plan_handover
-    from skills.plan_handover.params import HandoverParams, closed_hand_check_targets, left_fingers
+    from skills.plan_handover.params import HandoverParams
     from skills.sample import SampleParams, sample_supportive_grasps
 
     obs, reg = scene["observation"], scene["registration"]
@@ -113,14 +114,8 @@ def plan_scene(kin: Any, robot: Any, tree: Any, category: Any, scene: dict[str, 
     cm.set_static_points(obs.points_world)
     hp = tree.skill_params("plan_handover", HandoverParams, seed=int(rng.integers(1 << 30)))
     q_home = model.full_q(None)
-    plan, cpu = _timed(lambda: plan_handover(grasps.grasps, reg.T_world_palm_functional, model, cm, hp,
-                                             T_world_object=reg.T_world_object,
-                                             object_points_world=np.asarray(reg.deformed_mesh.vertices),
-                                             q_base=q_home, functional_point_world=reg.functional_point_world,
-                                             functional_pregrasp_offset_m=category.grasp.pregrasp_offset_m,
-                                             right_hand_closed=closed_hand_check_targets(
-                                                 hp, category.grasp.open_map(), category.grasp.closed_map()),
-                                             left_hand=left_fingers(hp, model, sp.finger_thickness_m)))
+    problem = registration_problem(reg, category, model, cm, hp, q_home, sp.finger_thickness_m, deterministic=False)
+    plan, cpu = _timed(lambda: plan_handover(grasps.grasps, problem))
     row["handover_pose_computation"] = {"seconds": plan.seconds, "cpu_s": cpu, "found": plan.found,
                                         "n_evaluated": plan.n_evaluated, "cost": round(float(plan.cost), 4),
                                         "budget_hit": plan.budget_hit}

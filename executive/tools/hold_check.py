@@ -31,7 +31,7 @@ from scipy.spatial.transform import Rotation
 import sim.robot as sim_robot
 from core.errors import InvalidInput
 from core.robot_config import load_robot_config
-from drivers.types import TrajectoryData
+from core.trajectory import TrajectoryData
 from sim.backend import SimBackend
 from sim.evaluate import supportive_fingers
 from sim.hands import SUPPORTIVE_RELEASE_LAG_RAD, HandController, HandParams

@@ -21,28 +21,7 @@ from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
 
 from core.errors import InvalidInput
 from core.robot_config import JointLimit
-
-
-@dataclass(frozen=True)
-class TimedTrajectory:
-    """A sampled joint trajectory, field for field ``drivers.types.TrajectoryData`` (skill
-    algorithm modules may not import ``drivers``; the behaviour converts with
-    ``TrajectoryData(*dataclasses.astuple(t))`` or field by field).
-
-    joint_names: (J,); times_s: (N,) strictly increasing from 0 [s]; positions: (N, J) [rad];
-    velocities: (N, J) [rad/s]; accelerations: (N, J) [rad/s^2].
-    """
-
-    joint_names: tuple[str, ...]
-    times_s: np.ndarray
-    positions: np.ndarray
-    velocities: np.ndarray
-    accelerations: np.ndarray
-
-    @property
-    def duration_s(self) -> float:
-        """Duration [s]."""
-        return float(self.times_s[-1]) if len(self.times_s) else 0.0
+from core.trajectory import TrajectoryData
 
 
 @dataclass(frozen=True)
@@ -85,7 +64,7 @@ class TimingResult:
     """
 
     found: bool
-    trajectory: TimedTrajectory | None
+    trajectory: TrajectoryData | None
     reason: str
     seconds: float
     segment_durations_s: np.ndarray
@@ -199,8 +178,8 @@ def time_path(path: np.ndarray, joint_names: Sequence[str], limits: Mapping[str,
 
 
 def sample_segments(segs: Sequence[Trajectory | None], path: np.ndarray, names: tuple[str, ...],
-                    rate_hz: float) -> TimedTrajectory:
-    """Sample consecutive ruckig segments at ``rate_hz`` into one TimedTrajectory (exact end time)."""
+                    rate_hz: float) -> TrajectoryData:
+    """Sample consecutive ruckig segments at ``rate_hz`` into one TrajectoryData (exact end time)."""
     dur = np.array([s.duration if s is not None else 0.0 for s in segs])
     starts = np.concatenate([[0.0], np.cumsum(dur)])
     total = float(starts[-1])
@@ -222,7 +201,7 @@ def sample_segments(segs: Sequence[Trajectory | None], path: np.ndarray, names: 
         p, v, a = s.at_time(min(max(t - starts[k], 0.0), s.duration))
         pos[i], vel[i], acc[i] = p, v, a
     pos[-1], vel[-1], acc[-1] = path[-1], 0.0, 0.0
-    return TimedTrajectory(names, times, pos, vel, acc)
+    return TrajectoryData(names, times, pos, vel, acc)
 
 
 def time_along(path: np.ndarray, joint_names: Sequence[str], limits: Mapping[str, JointLimit],
@@ -282,5 +261,5 @@ def time_along(path: np.ndarray, joint_names: Sequence[str], limits: Mapping[str
     vel = spline(sp, 1) * prof[:, 1:2]
     acc = spline(sp, 2) * prof[:, 1:2] ** 2 + spline(sp, 1) * prof[:, 2:3]
     pos[-1], vel[-1], acc[-1] = path[-1], 0.0, 0.0
-    return TimingResult(True, TimedTrajectory(names, times, pos, vel, acc), "", time.perf_counter() - t0,
+    return TimingResult(True, TrajectoryData(names, times, pos, vel, acc), "", time.perf_counter() - t0,
                         np.array([total]))

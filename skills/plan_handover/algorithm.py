@@ -85,7 +85,7 @@ def _pose(T: Any, name: str) -> np.ndarray:
     return T
 
 
-def _offset(xyz: Sequence[float] | None) -> np.ndarray | None:
+def _offset(xyz: np.ndarray | Sequence[float] | None) -> np.ndarray | None:
     if xyz is None:
         return None
     T = np.eye(4)
@@ -127,6 +127,15 @@ def _closed_hand_free(s: _Search, q_full: np.ndarray, touch: Sequence[AllowedCon
     for k, v in s.right_closed:
         q[k] = v
     return s.collision.is_free(q, touch)
+
+
+def _search(pr: HandoverProblem, params: HandoverParams, t0: float) -> _Search:
+    """The search state of ``pr`` with ``params``: :func:`_make_search`, the pregrasp offset and the closed fingers."""
+    s = _make_search(pr.robot, pr.collision, params, pr.rng, pr.q_base, pr.object_radius_m, pr.object_center_world,
+                     pr.object_points_world, t0, pr.deterministic)
+    s.T_palm_pregrasp = _offset(pr.functional_pregrasp_offset_m)
+    s.right_closed = _closed_right(pr.robot, pr.right_hand_closed)
+    return s
 
 
 def _make_search(robot: RobotModel, collision: CollisionModel, params: HandoverParams,
@@ -391,25 +400,17 @@ def _grasp_poses(grasps: Sequence[Any]) -> list[tuple[np.ndarray, np.ndarray]]:
     return out
 
 
-def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: RobotModel,
-                  collision: CollisionModel, params: HandoverParams | None = None,
-                  rng: np.random.Generator | None = None, T_world_object: np.ndarray | None = None,
-                  object_radius_m: float | None = None, object_center_world: np.ndarray | None = None,
-                  q_base: np.ndarray | None = None, object_points_world: np.ndarray | None = None,
-                  functional_point_world: np.ndarray | None = None,
-                  functional_pregrasp_offset_m: Sequence[float] | None = None,
-                  right_hand_closed: Mapping[str, float] | None = None,
-                  left_hand: LeftFingers | None = None, deterministic: bool = False) -> HandoverPlan:
-    """Algorithm 1: the best handover h* = (q*, f*) over supportive grasps and sampled T_j.
+@dataclass(frozen=True)
+class HandoverProblem:
+    """What Algorithm 1 plans over, besides the supportive grasps: the functional grasp, the robot and the world,
+    the held object and the search settings. The PlanHandover leaf and the planning bench build it from a
+    registration with :func:`skills.plan_handover.problem.registration_problem`; Refine replaces the object's pose.
 
-    Args:
-        grasps: supportive grasps Q (``SupportiveGrasp``: ``T_world_grasp`` and
-            ``T_world_pregrasp`` of ``left_ee``), world frame, at the object's current pose;
-            tried in order (best quality first).
+    Attributes:
         T_world_functional: (4, 4) functional grasp f: ``right_palm_center`` pose in the world
             at the object's current pose.
         robot: robot model (IK, FK). collision: collision model (table and observed points).
-        params: search settings. rng: random generator (default seeded from params.seed).
+        params: search settings (None: the defaults). rng: random generator (default seeded from params.seed).
         T_world_object: (4, 4) current object pose; gives ``T_world_object_handover``.
         object_radius_m, object_center_world: bounding sphere of the object (radius [m],
             centre (3,) world, at the current pose) held by the left gripper during the
@@ -420,7 +421,7 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
             move rigidly with the left gripper and are checked against the right arm's and
             hand's spheres (the right hand may touch near f) and the static world's EDT.
         functional_point_world: (3,) the functional point at the current pose [m]; with
-            ``params.min_functional_distance_m`` > 0, grasps closer to it are skipped.
+            ``params.min_functional_distance_m`` > 0, grasps closer to it are skipped (:func:`plan_handover`).
         functional_pregrasp_offset_m: (3,) the right hand's pregrasp offset in the palm frame [m]
             (``FunctionalGrasp.pregrasp_offset_m``); when given, the chosen h* also reaches it.
         right_hand_closed: the right fingers' closed targets by joint name; when given, each candidate is
@@ -429,9 +430,36 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
         left_hand: the left fingers per supportive grasp (``SupportivePreshape``): the grasp and its pregrasp
             are checked with the fingers it comes down with (the SupportiveGrasp leaf's preshape); None: the
             left fingers of ``q_base``. The handover candidates keep the fingers of ``q_base`` (at planning
-            time: open, as the left hand opens at the handover to let go).
+            time: open, as the left hand opens at the handover to let go). :func:`plan_handover` only.
         deterministic: the budget is ``params.max_evaluations`` candidates, not ``params.max_seconds`` (the
             lockstep clock: the same inputs and seed give the same plan on any machine).
+    """
+
+    T_world_functional: np.ndarray
+    robot: RobotModel
+    collision: CollisionModel
+    params: HandoverParams | None = None
+    rng: np.random.Generator | None = None
+    T_world_object: np.ndarray | None = None
+    object_radius_m: float | None = None
+    object_center_world: np.ndarray | None = None
+    q_base: np.ndarray | None = None
+    object_points_world: np.ndarray | None = None
+    functional_point_world: np.ndarray | None = None
+    functional_pregrasp_offset_m: np.ndarray | Sequence[float] | None = None
+    right_hand_closed: Mapping[str, float] | None = None
+    left_hand: LeftFingers | None = None
+    deterministic: bool = False
+
+
+def plan_handover(grasps: Sequence[Any], problem: HandoverProblem) -> HandoverPlan:
+    """Algorithm 1: the best handover h* = (q*, f*) over supportive grasps and sampled T_j.
+
+    Args:
+        grasps: supportive grasps Q (``SupportiveGrasp``: ``T_world_grasp`` and
+            ``T_world_pregrasp`` of ``left_ee``), world frame, at the object's current pose;
+            tried in order (best quality first).
+        problem: the functional grasp, robot, world, held object and settings (:class:`HandoverProblem`).
 
     Returns:
         HandoverPlan; ``found=False`` with reason ``handover_infeasible: ...`` and rejection
@@ -441,16 +469,16 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
         InvalidInput: malformed poses or grasps.
     """
     t0 = time.perf_counter()
-    params = params or HandoverParams()
-    T_f = _pose(T_world_functional, "T_world_functional")
-    T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
+    pr = problem
+    robot, params = pr.robot, pr.params or HandoverParams()
+    T_f = _pose(pr.T_world_functional, "T_world_functional")
+    T_obj = _pose(pr.T_world_object, "T_world_object") if pr.T_world_object is not None else None
+    object_points_world, functional_point_world, left_hand = pr.object_points_world, pr.functional_point_world, \
+        pr.left_hand
     poses = _grasp_poses(grasps)
     centroid = None if object_points_world is None else np.asarray(object_points_world, float).reshape(-1, 3).mean(0)
     grasp_costs = _grasp_costs(grasps, params.quality_weight, params.centre_weight, centroid)
-    s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
-                     object_points_world, t0, deterministic)
-    s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
-    s.right_closed = _closed_right(robot, right_hand_closed)
+    s = _search(pr, params, t0)
     best = _Best()
     grasp_joints: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     box_lo, box_hi = np.asarray(params.box_min_world, float), np.asarray(params.box_max_world, float)
@@ -486,16 +514,8 @@ def plan_handover(grasps: Sequence[Any], T_world_functional: np.ndarray, robot: 
     return _plan(s, t0, best, T_obj, grasp_joints, why)
 
 
-def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray, robot: RobotModel,
-                      collision: CollisionModel, params: HandoverParams | None = None,
-                      rng: np.random.Generator | None = None, T_world_object: np.ndarray | None = None,
-                      object_radius_m: float | None = None, object_center_world: np.ndarray | None = None,
-                      q_base: np.ndarray | None = None, q_ref_left: np.ndarray | None = None,
-                      q_ref_right: np.ndarray | None = None,
-                      object_points_world: np.ndarray | None = None,
-                      functional_pregrasp_offset_m: Sequence[float] | None = None,
-                      right_hand_closed: Mapping[str, float] | None = None,
-                      deterministic: bool = False) -> HandoverPlan:
+def replan_from_grasp(T_world_grasp: np.ndarray, problem: HandoverProblem, q_ref_left: np.ndarray | None = None,
+                      q_ref_right: np.ndarray | None = None) -> HandoverPlan:
     """Algorithm 1 with the supportive grasp fixed (the object is already in the left hand).
 
     Searches only T_j: identity first, then ``n_local`` transforms near it, then
@@ -505,22 +525,18 @@ def replan_from_grasp(T_world_grasp: np.ndarray, T_world_functional: np.ndarray,
     Args:
         T_world_grasp: (4, 4) ``left_ee`` pose with the object in hand (e.g. q* or the
             current one), world.
-        T_world_functional: (4, 4) functional grasp consistent with it (e.g. f' = f* T_view).
-        robot, collision, params, rng, T_world_object, object_radius_m, object_center_world,
-        q_base, object_points_world: as in :func:`plan_handover` (object pose, sphere and
-            points at ``T_world_grasp``; ``q_base`` with the left fingers as they hold the object).
+        problem: as for :func:`plan_handover`, with the functional grasp consistent with ``T_world_grasp`` (e.g.
+            f' = f* T_view), the object's pose, sphere and points at ``T_world_grasp`` and ``q_base`` with the
+            left fingers as they hold the object; ``functional_point_world`` and ``left_hand`` are not used.
         q_ref_left, q_ref_right: (7,) IK references (e.g. the current arm joints) [rad].
-        functional_pregrasp_offset_m, right_hand_closed, deterministic: as in :func:`plan_handover`.
     """
     t0 = time.perf_counter()
-    params = params or HandoverParams()
+    pr = problem
+    robot, params = pr.robot, pr.params or HandoverParams()
     T_q = _pose(T_world_grasp, "T_world_grasp")
-    T_f = _pose(T_world_functional, "T_world_functional")
-    T_obj = _pose(T_world_object, "T_world_object") if T_world_object is not None else None
-    s = _make_search(robot, collision, params, rng, q_base, object_radius_m, object_center_world,
-                     object_points_world, t0, deterministic)
-    s.T_palm_pregrasp = _offset(functional_pregrasp_offset_m)
-    s.right_closed = _closed_right(robot, right_hand_closed)
+    T_f = _pose(pr.T_world_functional, "T_world_functional")
+    T_obj = _pose(pr.T_world_object, "T_world_object") if pr.T_world_object is not None else None
+    s = _search(pr, params, t0)
     best = _Best()
     m = 0.5 * (T_q[:3, 3] + T_f[:3, 3])
     local = sample_local_transforms(s.rng, params.n_local, m, params.local_translation_m, params.local_angle_rad)

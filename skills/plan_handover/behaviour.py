@@ -6,14 +6,13 @@ from __future__ import annotations
 import threading
 from typing import Any
 
-import numpy as np
-
 from core import geometry
 from skills.base import keys
 from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
 from skills.kinematics.ik import solve_ik
 from skills.plan_handover.algorithm import plan_handover
-from skills.plan_handover.params import HandoverParams, closed_hand_check_targets, left_fingers
+from skills.plan_handover.params import HandoverParams
+from skills.plan_handover.problem import registration_problem
 from skills.robot import models, motion
 from skills.sample.params import SampleParams
 
@@ -32,17 +31,10 @@ class PlanHandover(SkillBehaviour):
         kin = models.kinematics(ctx)
         models.set_obstacles(kin, obs.points_world)
         params = ctx.tree.skill_params("plan_handover", HandoverParams, seed=int(ctx.rng.integers(1 << 30)))
-        plan = plan_handover(grasps.grasps, reg.T_world_palm_functional, kin.model, kin.collision, params,
-                             T_world_object=reg.T_world_object,
-                             object_points_world=np.asarray(reg.deformed_mesh.vertices),
-                             q_base=kin.model.full_q(motion.measured_q(ctx)),
-                             functional_point_world=reg.functional_point_world,
-                             functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m,
-                             right_hand_closed=closed_hand_check_targets(params, ctx.category.grasp.open_map(),
-                                                                         ctx.category.grasp.closed_map()),
-                             left_hand=left_fingers(params, kin.model,
-                                                    ctx.tree.skill_params("sample", SampleParams).finger_thickness_m),
-                             deterministic=ctx.deterministic)
+        thickness = ctx.tree.skill_params("sample", SampleParams).finger_thickness_m
+        problem = registration_problem(reg, ctx.category, kin.model, kin.collision, params,
+                                       kin.model.full_q(motion.measured_q(ctx)), thickness, ctx.deterministic)
+        plan = plan_handover(grasps.grasps, problem)
         components = {"handover_pose_computation": plan.seconds}
         if not plan.found:
             return Failed("handover_infeasible", plan.reason, {"rejected": plan.rejected,

@@ -15,7 +15,7 @@ from skills.base.record import record_estimate
 from skills.handover.pregrasp import right_pregrasp
 from skills.kinematics.collision import CollisionResult
 from skills.kinematics.ik import solve_ik
-from skills.plan_handover.algorithm import replan_from_grasp
+from skills.plan_handover.algorithm import HandoverProblem, replan_from_grasp
 from skills.plan_handover.params import HandoverParams, closed_hand_check_targets
 from skills.refine.correction import applied_in_hand_pose
 from skills.refine.in_hand import refine_in_hand
@@ -98,12 +98,11 @@ class Refine(SkillBehaviour):
                         feedback=feedback + ", plan still feasible")
         hp = ctx.tree.skill_params("plan_handover", HandoverParams, seed=int(ctx.rng.integers(1 << 30)))
         points_star = geometry.transform_points(T_world_object_star, reg.mesh_in_object_frame().vertices)
-        replanned = replan_from_grasp(plan.q_star, f_prime, kin.model, kin.collision, hp,
-                                      T_world_object=T_world_object_star, object_points_world=points_star,
-                                      q_base=q_full,
-                                      q_ref_left=plan.q_left, q_ref_right=plan.q_right,
-                                      functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m,
-                                      right_hand_closed=closed_fingers, deterministic=ctx.deterministic)
+        problem = HandoverProblem(f_prime, kin.model, kin.collision, hp, T_world_object=T_world_object_star,
+                                  object_points_world=points_star, q_base=q_full,
+                                  functional_pregrasp_offset_m=ctx.category.grasp.pregrasp_offset_m,
+                                  right_hand_closed=closed_fingers, deterministic=ctx.deterministic)
+        replanned = replan_from_grasp(plan.q_star, problem, q_ref_left=plan.q_left, q_ref_right=plan.q_right)
         components["handover_pose_computation"] = replanned.seconds
         if not replanned.found:
             return Failed("handover_infeasible", f"after in-hand correction: {why_not}{replanned.reason}",

@@ -272,7 +272,7 @@ def wait_robot_time(ctx: SkillContext, seconds: float, wall_timeout_s: float = 3
     Under the lockstep clock robot time passes only while the robot does something, so the arms hold where
     they stand for ``seconds`` (a goal that keeps the measured positions)."""
     if ctx.deterministic:
-        from drivers.types import TrajectoryData
+        from core.trajectory import TrajectoryData
 
         state = ctx.client.joint_state()
         arms = [n for g in ("left_arm", "right_arm") for n in ctx.robot.groups[g]]

@@ -9,8 +9,9 @@ from collections.abc import Callable
 import numpy as np
 
 from core.robot_config import RobotConfig
+from core.trajectory import TrajectoryData
 from drivers.client import RobotClient
-from drivers.types import JointStateData, TrajectoryData
+from drivers.types import JointStateData
 
 SIM = "sim.backend:SimBackend"
 

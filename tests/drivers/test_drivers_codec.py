@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from core.trajectory import TrajectoryData
 from drivers import codec
 from drivers.codec_camera import (
     decode_camera_info,
@@ -15,7 +16,7 @@ from drivers.codec_camera import (
     encode_transform,
 )
 from drivers.errors import DecodeError
-from drivers.types import JointStateData, TrajectoryData
+from drivers.types import JointStateData
 
 
 def test_joint_state_round_trip_keeps_names_values_and_stamp() -> None:

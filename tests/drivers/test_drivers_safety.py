@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from core.robot_config import load_robot_config
+from core.trajectory import TrajectoryData
 from drivers.safety import check_goal
-from drivers.types import TrajectoryData
 
 CFG = load_robot_config()
 ARM = CFG.groups["left_arm"]

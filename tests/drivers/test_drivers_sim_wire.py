@@ -15,13 +15,14 @@ import zenoh
 from driver_harness import SIM, free_port, positions, ramp, toward_middle, wait_for
 
 from core.robot_config import load_robot_config
+from core.trajectory import TrajectoryData
 from drivers import codec
 from drivers.client import RobotClient
 from drivers.codec_camera import decode_camera_info, decode_image, decode_transform
 from drivers.errors import EStopActive, GoalRejected
 from drivers.keys import CAPTURE_PARTS
 from drivers.serve import ServerProcess, ServeSpec
-from drivers.types import JointStateData, TrajectoryData
+from drivers.types import JointStateData
 from drivers.zconfig import loopback
 
 pytestmark = pytest.mark.slow

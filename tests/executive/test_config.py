@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 
 from core.errors import ConfigError
+from core.tree_config import Attempts, TreeConfig
 from executive.config import load_tree_config
 from skills.perceive.params import PerceiveParams
 from skills.sample.params import SampleParams
-from trees.config import Attempts, TreeConfig
 
 
 def test_the_shipped_config_loads() -> None:

@@ -19,13 +19,13 @@ import trimesh
 from py_trees.common import Status
 
 from core.errors import InvalidInput
+from core.tree_config import TreeConfig
 from drivers.faults import DRIVER_FAULTS, DriverFaults
 from executive.cli import main
 from executive.fault_trial import KINEMATIC, STAND_IN, TrialResult, run_trial
 from executive.faults import FAULTS, REGISTRY, FaultInjector, FaultSpec
 from executive.runner import reset_blackboard
 from skills.base import keys
-from trees.config import TreeConfig
 from trees.regrasp import create_regrasp_tree
 
 # fault -> (verdict, cause or None, branch whose counter shows the recovery or None)
@@ -209,10 +209,10 @@ def _pinch(cylinder: Path, faults: list[str]) -> dict[str, float]:
     truth of sim/evaluate, for this test only), and whether the fingers' reply says they hold it, after the
     close and when closed again after the lift.
     """
+    from core.trajectory import TrajectoryData
     from drivers.client import RobotClient
     from drivers.server import DriverServer
     from drivers.server_params import ServerParams
-    from drivers.types import TrajectoryData
     from executive.commands.demo import free_port
     from sim.backend import SimBackend
     from sim.scripted_ik import solve_arm_ik

@@ -43,10 +43,10 @@ def test_a_once_fault_fires_one_time_with_its_cause() -> None:
 
 
 def test_injected_registration_fault_takes_the_recapture_branch() -> None:
+    from core.tree_config import TreeConfig
     from executive.runner import reset_blackboard
     from skills.base.leaf import Done, SkillBehaviour
     from tests.trees.stubs import stub_leaves
-    from trees.config import TreeConfig
     from trees.regrasp import create_regrasp_tree
 
     class Register(SkillBehaviour):  # a real SkillBehaviour so the injector hook runs

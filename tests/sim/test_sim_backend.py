@@ -12,8 +12,8 @@ import trimesh
 
 from core.errors import InvalidInput
 from core.objects.instance import write_instance
+from core.trajectory import TrajectoryData
 from drivers.backend import Backend
-from drivers.types import TrajectoryData
 from sim.backend import SimBackend
 from sim.trajectory import sample
 

@@ -14,7 +14,7 @@ import pytest
 import trimesh
 
 from core.objects.instance import write_instance
-from drivers.types import TrajectoryData
+from core.trajectory import TrajectoryData
 from sim.backend import SimBackend
 from sim.scripted_ik import solve_arm_ik
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drivers.types import TrajectoryData
+from core.trajectory import TrajectoryData
 from sim.backend import SimBackend
 from skills.kinematics.ik import solve_ik
 

@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 
 from core.errors import InvalidInput
 from core.robot_config import load_robot_config
-from skills.motion.timing import TimedTrajectory, TimingParams, TimingResult, time_along, time_path
+from core.trajectory import TrajectoryData
+from skills.motion.timing import TimingParams, TimingResult, time_along, time_path
 
 CFG = load_robot_config()
 LEFT = CFG.groups["left_arm"]
@@ -23,7 +24,7 @@ def _limits(names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
             np.array([x.lower for x in lim]), np.array([x.upper for x in lim]))
 
 
-def _within_limits(res: TimingResult, names: tuple[str, ...]) -> TimedTrajectory:
+def _within_limits(res: TimingResult, names: tuple[str, ...]) -> TrajectoryData:
     """The found trajectory, its times increasing and its velocities, accelerations and jerks within the limits."""
     vmax, amax, _, _ = _limits(names)
     assert res.found, res.reason

@@ -9,10 +9,10 @@ from hypothesis import strategies as st
 from py_trees.common import Status
 
 from core.failures import CAUSES, FailureRecord
+from core.tree_config import Attempts, TreeConfig
 from executive.runner import reset_blackboard
 from skills.base import keys
 from tests.trees.stubs import stub_leaves
-from trees.config import Attempts, TreeConfig
 from trees.regrasp import STAGES, create_regrasp_tree
 
 HANDOVER_PATH = ["prepare", "capture", "perceive", "register", "direct_plan", "sample", "plan_handover", "grasp",

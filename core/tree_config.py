@@ -1,7 +1,7 @@
 """The task tree's configuration type: executive-level knobs and per-skill parameter overrides.
 
-Loaded from ``config/trees/<tree>.yaml`` by :func:`executive.config.load_tree_config`; the trees and the leaves
-read it, so it lives below them.
+Loaded from ``config/trees/<tree>.yaml`` by :func:`executive.config.load_tree_config`; the trees build from it and
+the leaves read their parameters from it, so it lives below both.
 """
 
 from __future__ import annotations
