@@ -8,9 +8,9 @@ never swallowed.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, Literal, get_args
 
-CAUSES = (
+Cause = Literal[
     "perception_no_object",
     "perception_low_confidence",
     "registration_diverged",
@@ -28,7 +28,10 @@ CAUSES = (
     "estop",
     "invalid_input",
     "internal_error",
-)
+]
+"""A failure cause of DESIGN.md §6: the one list; the tree's retry branches choose on it."""
+
+CAUSES: tuple[Cause, ...] = get_args(Cause)
 
 
 @dataclass(frozen=True)
@@ -44,7 +47,7 @@ class FailureRecord:
         evidence: small JSON-able facts (counts, residuals, distances).
     """
 
-    cause: str
+    cause: Cause
     stage: str
     attempt: int = 1
     message: str = ""

@@ -25,11 +25,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from core.errors import InvalidInput
+from core.failures import Cause
 from drivers.faults import DRIVER_FAULTS, split_spec
 from skills.base.leaf import Failed
 
 # fault name -> (default stage, cause it produces, message)
-SKILL_FAULTS: dict[str, tuple[str, str, str]] = {
+SKILL_FAULTS: dict[str, tuple[str, Cause, str]] = {
     "registration_diverged": ("register", "registration_diverged", "injected: registration diverged"),
     "no_grasp": ("sample", "no_supportive_grasp", "injected: no antipodal grasp found"),
     "ik_unreachable": ("plan_handover", "handover_infeasible", "injected: no reachable handover pose"),

@@ -27,7 +27,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Access, Status
 
-from core.failures import FailureRecord
+from core.failures import Cause, FailureRecord
 from drivers.errors import DecodeError, DriverLost, DriverTimeout, EStopActive, GoalRejected
 from skills.base import keys
 from skills.base.context import SkillContext
@@ -46,7 +46,7 @@ class Done:
 class Failed:
     """Expected failure: a cause of DESIGN.md §6 with a message and evidence."""
 
-    cause: str
+    cause: Cause
     message: str
     evidence: dict[str, Any] = field(default_factory=dict)
     components: dict[str, float] = field(default_factory=dict)
@@ -153,7 +153,7 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
         stages = self.bb.get(keys.STAGES) or {}
         return int(stages.get(self.STAGE, {}).get("attempts", 1))
 
-    def fail(self, cause: str, message: str, evidence: dict[str, Any] | None = None) -> None:
+    def fail(self, cause: Cause, message: str, evidence: dict[str, Any] | None = None) -> None:
         record = FailureRecord(cause=cause, stage=self.STAGE, attempt=self.attempt(), message=message,
                                evidence=evidence or {})
         self.bb.set(keys.FAILURE, record, overwrite=True)

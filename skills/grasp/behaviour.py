@@ -33,6 +33,7 @@ from skills.grasp.preshape import SupportivePreshape
 from skills.handover.params import HandoverLeafParams
 from skills.kinematics.ik import solve_ik
 from skills.robot import models, motion
+from skills.robot.hand_sequence import HandSequence, grasp_sequence
 from skills.sample.params import SampleParams
 
 
@@ -209,16 +210,13 @@ class SupportiveGrasp(SkillBehaviour):
         open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
         efforts = robot.hand_preset("left", "max_effort_nm")
         preshape = self._preshape(kin, grasp)
-        motion.command_hand(ctx, "left", preshape, efforts)
-        failure = motion.move_joints(ctx, motion.arm_goal(ctx, "left", plan.q_pregrasp_left), cancel,
-                                      "left arm to pregrasp")
-        if failure:
-            return failure
-        failure = motion.move_linear(ctx, "left", grasp.T_world_grasp, cancel, "approach supportive grasp")
-        if failure:
-            return failure
-        closed = motion.command_hand(ctx, "left", closed_q, efforts)
-        hold = fingers_hold(closed.state.as_dict(), open_q, closed_q, closed.stalled)
+        closing = grasp_sequence(ctx, HandSequence(
+            "left", grasp.T_world_grasp, open_q, closed_q, efforts, preshape_q=preshape,
+            q_pregrasp_arm=plan.q_pregrasp_left, pregrasp_what="left arm to pregrasp",
+            approach_what="approach supportive grasp"), cancel)
+        if isinstance(closing, Failed):
+            return closing
+        hold = closing.hold
         if not hold.held:
             return Failed("grasp_missed", f"supportive grasp: {hold.reason}", {"closure": hold.closure})
         T_grasp = grasp.T_world_grasp
@@ -333,16 +331,13 @@ class DirectExecute(SkillBehaviour):
         grasp = ctx.category.grasp
         kin = models.kinematics(ctx)
         models.set_obstacles(kin, obs.points_world)
-        motion.command_hand(ctx, "right", grasp.open_map(), grasp.effort_map())
-        failure = motion.move_joints(ctx, motion.arm_goal(ctx, "right", direct["q_pregrasp"]), cancel,
-                                      "right arm to functional pregrasp")
-        if failure:
-            return failure
-        failure = motion.move_linear(ctx, "right", reg.T_world_palm_functional, cancel, "approach functional grasp")
-        if failure:
-            return failure
-        closed = motion.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
-        hold = fingers_hold(closed.state.as_dict(), grasp.open_map(), grasp.closed_map(), closed.stalled)
+        closing = grasp_sequence(ctx, HandSequence(
+            "right", reg.T_world_palm_functional, grasp.open_map(), grasp.closed_map(), grasp.effort_map(),
+            preshape_q=grasp.open_map(), q_pregrasp_arm=direct["q_pregrasp"],
+            pregrasp_what="right arm to functional pregrasp", approach_what="approach functional grasp"), cancel)
+        if isinstance(closing, Failed):
+            return closing
+        hold = closing.hold
         if not hold.held:
             return Failed("functional_grasp_missed", f"direct functional grasp: {hold.reason}")
         failure = motion.move_linear(ctx, "right", translated(reg.T_world_palm_functional, (0.0, 0.0, LIFT_M)),

@@ -14,11 +14,11 @@ from skills.base import keys
 from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
 from skills.base.record import record_estimate
 from skills.grasp import evidence, holding
-from skills.grasp.inhand import fingers_hold
 from skills.handover.params import HELD_TOL_M, PREGRASP_IK_TRIES, RETREAT_M, TRANSIT_TOUCH_M, HandoverLeafParams
 from skills.handover.pregrasp import right_pregrasp
 from skills.kinematics.ik import solve_ik
 from skills.robot import models, motion
+from skills.robot.hand_sequence import HandSequence, grasp_sequence
 
 
 class Handover(SkillBehaviour):
@@ -88,14 +88,19 @@ class Handover(SkillBehaviour):
         # the right wrist ends inside the object's spheres when its hand wraps the handle: from here on the
         # held object is checked against the world only (Algorithm 1 checked its points against the right arm)
         kin.collision.set_held_object(*self._held, vs_robot=False)
-        failure = motion.move_linear(ctx, "right", f_star, cancel, "right hand approach", allowed=touch)
-        if failure:
-            return failure
-        if ctx.recorder is not None:
-            shot = ctx.client.capture(robot.camera.name)
-            ctx.recorder.save_image("handover_approached", shot.rgb, shot.depth)
-        closed = motion.command_hand(ctx, "right", grasp.closed_map(), grasp.effort_map())
-        hold = fingers_hold(closed.state.as_dict(), grasp.open_map(), grasp.closed_map(), closed.stalled)
+        recorder = ctx.recorder
+
+        def picture() -> None:
+            if recorder is not None:
+                shot = ctx.client.capture(robot.camera.name)
+                recorder.save_image("handover_approached", shot.rgb, shot.depth)
+
+        closing = grasp_sequence(ctx, HandSequence(
+            "right", f_star, grasp.open_map(), grasp.closed_map(), grasp.effort_map(),
+            approach_what="right hand approach", allowed=touch), cancel, before_close=picture)
+        if isinstance(closing, Failed):
+            return closing
+        closed, hold = closing.reply, closing.hold
         if ctx.recorder is not None:
             ctx.recorder.event("hand", stage="handover", side="right", held=hold.held, reason=hold.reason,
                                short=list(hold.stalled), closure=round(hold.closure, 3),

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from core.failures import Cause
 from skills.perceive.cloud import depth_to_world
 from skills.perceive.icp import sample_model
 from skills.perceive.params import PerceiveParams
@@ -53,7 +54,7 @@ def perceive_geometric(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndar
     points, pixel_index = depth_to_world(depth, K, T_world_camera, params.max_depth_m)
     viewpoint = T_world_camera[:3, 3].copy()
 
-    def fail(cause: str, reason: str, table_plane: np.ndarray | None = None) -> ObjectObservation:
+    def fail(cause: Cause, reason: str, table_plane: np.ndarray | None = None) -> ObjectObservation:
         return failed_observation(params.category, cause, reason, shape, viewpoint,
                                   {"segmentation": time.perf_counter() - t0, "pose_estimation_icp": 0.0},
                                   table_plane=table_plane)

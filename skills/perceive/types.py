@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from core.failures import Cause
+
 
 @dataclass(frozen=True)
 class ObjectObservation:
@@ -45,7 +47,7 @@ class ObjectObservation:
     mask: np.ndarray
     viewpoint_world: np.ndarray
     table_plane: np.ndarray
-    cause: str | None
+    cause: Cause | None
     reason: str
     seconds: dict[str, float] = field(default_factory=dict)
     method: str = "geometric"
@@ -53,7 +55,7 @@ class ObjectObservation:
     hypotheses: tuple[tuple[np.ndarray, np.ndarray], ...] = ()
 
 
-def failed_observation(category: str, cause: str, reason: str, image_shape: tuple[int, int],
+def failed_observation(category: str, cause: Cause, reason: str, image_shape: tuple[int, int],
                        viewpoint_world: np.ndarray, seconds: dict[str, float],
                        table_plane: np.ndarray | None = None, method: str = "geometric",
                        points_world: np.ndarray | None = None, T_world_object: np.ndarray | None = None,

@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from core.failures import Cause
+
 
 @dataclass(frozen=True)
 class Registration:
@@ -44,7 +46,7 @@ class Registration:
     latent: np.ndarray | None
     score: float
     residual_m: float
-    cause: str | None
+    cause: Cause | None
     reason: str
     seconds: dict[str, float] = field(default_factory=dict)
     method: str = "scaled_rigid"

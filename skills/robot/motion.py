@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from core.failures import Cause
 from skills.base.context import SkillContext
 from skills.base.leaf import Failed
 from skills.robot.models import Kinematics, kinematics
@@ -60,7 +61,7 @@ def execute(ctx: SkillContext, trajectory: Any, cancel: threading.Event, what: s
     if result.status == "driver_timeout":
         return Failed("driver_timeout", f"{what}: {result.message or 'no result'}")
     if not result.success:
-        cause = "estop" if result.error == "estop" else "motion_execution_failed"
+        cause: Cause = "estop" if result.error == "estop" else "motion_execution_failed"
         return Failed(cause, f"{what}: {result.status} ({result.error}) {result.message}".strip(),
                       {"goal_id": result.goal_id, "error": result.error})
     return None
