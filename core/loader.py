@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -88,17 +89,20 @@ class Range:
     integer: bool = False
 
     def contains(self, value: Any) -> bool:
-        if isinstance(value, bool) or not isinstance(value, int | float):
+        """``value`` is a finite number (an integer where ``integer``) within the interval."""
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
             return False
-        if self.integer and not isinstance(value, int):
+        if self.integer and not isinstance(value, numbers.Integral):
             return False
-        if not math.isfinite(value) and not (value == math.inf and self.hi is None):
+        value = float(value)
+        if not math.isfinite(value):
             return False
         if self.lo is not None and (value <= self.lo if self.lo_open else value < self.lo):
             return False
         return not (self.hi is not None and (value >= self.hi if self.hi_open else value > self.hi))
 
     def describe(self) -> str:
+        """The interval in words, e.g. ``a number in (0, 1]``."""
         kind = "an integer" if self.integer else "a number"
         if self.lo is not None and self.hi is not None:
             return (f"{kind} in {'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}"
@@ -113,6 +117,7 @@ class Range:
 POSITIVE = Range(0.0, lo_open=True)
 NON_NEGATIVE = Range(0.0)
 FRACTION = Range(0.0, 1.0)
+SHARE = Range(0.0, 1.0, lo_open=True)  # a share of a limit: (0, 1]
 POSITIVE_INT = Range(1, integer=True)
 COUNT = Range(0, integer=True)
 
@@ -121,8 +126,8 @@ def check_ranges(params: Any, ranges: Mapping[str, Range] | None = None,
                  error: type[Exception] = InvalidInput, **by_range: tuple[str, ...]) -> None:
     """Raise ``error`` naming the first field of ``params`` outside its range: ``ranges`` maps a field to its
     :class:`Range`; ``by_range`` names the fields of the common ranges (``positive``, ``non_negative``,
-    ``fraction``, ``positive_int``, ``count``), e.g. ``check_ranges(self, positive=("voxel_m",))``."""
-    common = {"positive": POSITIVE, "non_negative": NON_NEGATIVE, "fraction": FRACTION,
+    ``fraction``, ``share``, ``positive_int``, ``count``), e.g. ``check_ranges(self, positive=("voxel_m",))``."""
+    common = {"positive": POSITIVE, "non_negative": NON_NEGATIVE, "fraction": FRACTION, "share": SHARE,
               "positive_int": POSITIVE_INT, "count": COUNT}
     spec = list((ranges or {}).items())
     for kind, names in by_range.items():

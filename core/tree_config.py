@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 from core.errors import ConfigError
-from core.loader import build_dataclass
+from core.loader import build_dataclass, check_ranges
 from core.objects.instance import CATEGORIES
 
 T = TypeVar("T")
@@ -28,9 +28,7 @@ class Attempts:
     handover: int = 3
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            if int(getattr(self, f.name)) < 1:
-                raise ConfigError(f"attempts.{f.name} must be >= 1, got {getattr(self, f.name)}")
+        check_ranges(self, error=ConfigError, positive_int=tuple(f.name for f in dataclasses.fields(self)))
 
 
 @dataclass(frozen=True)
@@ -62,12 +60,7 @@ class TreeConfig:
     categories: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if not self.tick_hz > 0:
-            raise ConfigError(f"tick_hz must be positive, got {self.tick_hz}")
-        if not self.timeout_s > 0:
-            raise ConfigError(f"timeout_s must be positive, got {self.timeout_s}")
-        if self.workers < 1:
-            raise ConfigError(f"workers must be >= 1, got {self.workers}")
+        check_ranges(self, error=ConfigError, positive=("tick_hz", "timeout_s"), positive_int=("workers",))
         _mapping(self.categories, "categories")
         for where, overrides in self.override_sections():
             for skill, values in _mapping(overrides, where).items():

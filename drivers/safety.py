@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from core.loader import check_ranges
 from core.robot_config import JointLimit
 from core.trajectory import TrajectoryData
 
@@ -34,10 +35,7 @@ class SafetyParams:
     max_duration_s: float = 600.0
 
     def __post_init__(self) -> None:
-        for name in ("position_tol", "rate_tol", "start_tol", "max_duration_s"):
-            v = getattr(self, name)
-            if not np.isfinite(v) or v < 0.0:
-                raise ValueError(f"SafetyParams.{name} must be finite and >= 0, got {v}")
+        check_ranges(self, error=ValueError, non_negative=("position_tol", "rate_tol", "start_tol", "max_duration_s"))
 
 
 @dataclass(frozen=True)

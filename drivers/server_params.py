@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from core.loader import check_ranges
 from drivers.clock import FAST, check_clock
 from drivers.safety import SafetyParams
 
@@ -53,11 +54,9 @@ class ServerParams:
     settle_max_s: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("dt_s", "idle_dt_s", "state_period_s", "idle_rtf", "deadline_margin_s", "hand_timeout_s",
-                     "tracking_tol", "safety_period_s"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0.0):
-                raise ValueError(f"ServerParams.{name} must be finite and > 0, got {v}")
+        check_ranges(self, error=ValueError, positive=("dt_s", "idle_dt_s", "state_period_s", "idle_rtf",
+                                                       "deadline_margin_s", "hand_timeout_s", "tracking_tol",
+                                                       "safety_period_s"))
         if self.busy_rtf is not None and not (math.isfinite(self.busy_rtf) and self.busy_rtf > 0.0):
             raise ValueError(f"ServerParams.busy_rtf must be None or > 0, got {self.busy_rtf}")
         try:

@@ -6,7 +6,7 @@ A worker holds what several trials share (``bench paper``: one stand-in on its o
 started once and reset per trial) and runs one spec at a time with ``run(spec)``; ``close()`` frees
 it. Three ways to run the same specs:
 
-- ``workers == 1`` and no Ray: one worker in this process, the specs in order (today's serial run);
+- ``workers == 1`` and no Ray: one worker in this process, the specs in order (a serial run);
 - ``workers > 1``: N local processes started with ``spawn`` (never ``fork``: the workers hold zenoh
   sessions, DESIGN.md §5), each with its own worker, pulling specs from one queue;
 - ``ray``: N Ray actors (``ray.remote``), each with its own worker. Actors rather than plain tasks

@@ -278,7 +278,12 @@ class SimBackend:
         f_world = T[:3, :3] @ self.object.instance.functional_point + T[:3, 3]
         tip = self.robot.link_pose(self.config.frames["right_index_tip"])[:3, 3]
         palm = self.robot.link_pose(self.config.frames["right_palm_center"])[:3, 3]
-        dist, tol = ev.functional_distance(self.object.instance.category, f_world, tip, palm)
+        judged_frame, tol = ev.success_rule(self.object.instance.category)
+        if judged_frame not in self.config.frames:
+            raise InvalidInput(f"category {self.object.instance.category}: success frame {judged_frame!r} is not a "
+                               f"robot frame; valid: {', '.join(sorted(self.config.frames))}")
+        judged = self.robot.link_pose(self.config.frames[judged_frame])[:3, 3]
+        dist = float(np.linalg.norm(judged - f_world))
         return {
             "category": self.object.instance.category, "instance": self.object.instance.name,
             "T_world_object": T.tolist(), "functional_point_world": f_world.tolist(),

@@ -8,14 +8,14 @@ and the table.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable
 from typing import Any
 
-import numpy as np
 import pybullet as pb
 
-SPRAY_TIP_TOL_M = 0.015
-CAN_PALM_TOL_M = 0.025
+from core.objects.category import load_category
+
 LEFT_HAND_PREFIXES = ("left_finger", "left_gripper", "left_ee")
 RIGHT_HAND_PREFIXES = ("right_hand", "right_thumb", "right_index", "right_middle", "right_ring",
                        "right_little", "right_palm")
@@ -69,9 +69,9 @@ def held_by_right_alone(report: dict[str, Any]) -> bool:
                                               or report["other"]))
 
 
-def functional_distance(category: str, functional_point_world: np.ndarray, index_tip_world: np.ndarray,
-                        palm_world: np.ndarray) -> tuple[float, float]:
-    """(distance [m] of the category's judged frame to the functional point, its tolerance [m])."""
-    if category == "spray_bottle":
-        return float(np.linalg.norm(index_tip_world - functional_point_world)), SPRAY_TIP_TOL_M
-    return float(np.linalg.norm(palm_world - functional_point_world)), CAN_PALM_TOL_M
+@functools.cache
+def success_rule(category: str) -> tuple[str, float]:
+    """The category's functional success rule (``success`` in its ``category.yaml``): the robot frame judged against
+    the functional point (a key of robot.yaml's ``frames``) and its tolerance [m]."""
+    config = load_category(category)
+    return config.success_frame, config.success_tolerance_m

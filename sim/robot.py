@@ -16,11 +16,11 @@ ARM_POSITION_GAIN = 0.3
 ARM_VELOCITY_GAIN = 1.0
 FINGER_FRICTION = 1.5
 # Torsional friction of every finger, the supportive gripper's pads included. Bullet's point contacts have
-# almost none, and an object held by its sides creeps about the line through the contacts (a bottle turned
-# 8 deg in 4 s in the still gripper). 1.5 on the supportive pads stopped that (under 1 deg) but the gripper
-# then missed the lying watering can in every supportive grasp of five runs (the can no longer settles
-# between the closing fingers), so they keep this value and the executive measures and handles the slip
-# instead (skills/refine/in_hand.py).
+# almost none, and an object held by its sides creeps about the line through the contacts (a bottle turns
+# several degrees within seconds in the still gripper). A torsional friction of 1.5 on the supportive pads
+# stops that creep (to under a degree), but then the lying watering can no longer settles between the closing
+# fingers and the supportive grasp misses it, so they keep this value and the executive measures and handles
+# the slip instead (skills/refine/in_hand.py).
 FINGER_SPINNING_FRICTION = 0.01
 
 

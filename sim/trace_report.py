@@ -114,7 +114,7 @@ def handover_closes(lines: list[dict[str, Any]], hold_s: float = HOLD_S) -> list
         if not first or "left_hand" not in state.get("contacts", []):
             continue
         settled = _pose_at(poses, h["t"] + SETTLE_S) or state
-        record: dict[str, Any] = {"t": h["t"], "hands_touch": settled.get("hands_touch"),  # None: an older trace
+        record: dict[str, Any] = {"t": h["t"], "hands_touch": settled.get("hands_touch"),  # None: not in the trace
                                   "right_links": [n for n in settled.get("links", []) if n.startswith("right_")],
                                   "tip_mm": settled.get("tip_mm"), "outcome": "unknown"}
         for j in range(k + 1, len(hands)):
@@ -180,8 +180,8 @@ def hold_summary(holds: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def summary(records: list[dict[str, Any]]) -> dict[str, Any]:
-    """Closes, how many with the hands touching, outcomes split by that (``not_traced``: a trace written before
-    the hand contacts were), the touching link pairs."""
+    """Closes, how many with the hands touching, outcomes split by that (``not_traced``: a trace without the
+    hand contacts), the touching link pairs."""
     split: dict[str, Counter[str]] = {"touching": Counter(), "clear": Counter(), "not_traced": Counter()}
     pairs: Counter[str] = Counter()
     for r in records:

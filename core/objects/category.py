@@ -34,12 +34,13 @@ from core.objects.provenance import Provenance, parse_provenance
 from core.objects.splits import SPLITS
 
 CATEGORIES_ROOT = Path(__file__).resolve().parents[2] / "config" / "categories"
-_TOP = {"category", "canonical", "functional_grasp", "supportive_gripper", "perception"}
-_TOP_OPTIONAL = {"provenance"}
+_TOP = {"category", "canonical", "functional_grasp", "supportive_gripper", "success", "perception"}
+_TOP_OPTIONAL = {"provenance", "demo_instance"}
 _GRASP = {"frame", "xyz", "quat_xyzw", "pregrasp_offset_m", "joints", "open", "closed", "max_effort_nm"}
 _GRASP_OPTIONAL = {"hold_joints"}
 _GRIPPER = {"width_min_m", "width_max_m"}
 _PERCEPTION = {"extent_min_m", "extent_max_m"}
+_SUCCESS = {"frame", "tolerance_m"}
 
 
 @dataclass(frozen=True)
@@ -86,7 +87,20 @@ class CategoryConfig:
     gripper_width_max_m: float
     extent_min_m: np.ndarray  # (3,) sorted descending
     extent_max_m: np.ndarray  # (3,) sorted descending
+    success_frame: str  # the robot frame (a key of robot.yaml's frames) judged against the functional point
+    success_tolerance_m: float  # functional success: that frame within this of the functional point [m]
     provenance: Provenance | None = None  # the instances the file was computed from
+    demo_instance: str | None = None  # the test instance `regrasp demo|sim` shows without --instance
+
+    def default_instance(self) -> str:
+        """The instance ``regrasp demo`` and ``regrasp sim`` load without ``--instance``: ``demo_instance``, else
+        the first test instance by name."""
+        if self.demo_instance:
+            return self.demo_instance
+        tests = self.instance_folders("test")
+        if not tests:
+            raise ConfigError(f"{self.folder / 'category.yaml'}: no demo_instance and no test instances to show")
+        return tests[0].name
 
     def canonical(self) -> Instance:
         """The canonical instance (mesh checked)."""
@@ -192,6 +206,13 @@ def load_category(name: str, root: str | Path | None = None) -> CategoryConfig:
     e_max = _array(f"{path}: perception.extent_max_m", perception["extent_max_m"], 3)
     if np.any(e_min > e_max):
         raise ConfigError(f"{path}: perception.extent_min_m exceeds extent_max_m")
+    success = _keys(f"{path}: success", data["success"], _SUCCESS)
+    try:
+        tolerance = float(success["tolerance_m"])
+    except (TypeError, ValueError):
+        tolerance = float("nan")
+    if not isinstance(success["frame"], str) or not success["frame"] or not tolerance > 0.0:
+        raise ConfigError(f"{path}: success needs a robot frame name and tolerance_m > 0, got {success}")
     canonical = folder / str(data["canonical"])
     if not canonical.is_dir():
         raise ConfigError(f"{path}: canonical folder not found: {canonical}")
@@ -199,6 +220,8 @@ def load_category(name: str, root: str | Path | None = None) -> CategoryConfig:
         name=name, folder=folder, canonical_folder=canonical,
         grasp=_grasp(f"{path}: functional_grasp", data["functional_grasp"]),
         gripper_width_min_m=w_min, gripper_width_max_m=w_max, extent_min_m=e_min, extent_max_m=e_max,
+        success_frame=success["frame"], success_tolerance_m=tolerance,
+        demo_instance=str(optional["demo_instance"]) if optional.get("demo_instance") else None,
         provenance=(parse_provenance(f"{path}: provenance", optional["provenance"])
                     if optional.get("provenance") is not None else None),
     )

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from core.errors import InvalidInput
 from executive.commands.run import add_run_arguments, check_common, finish, make_injector
-from executive.commands.sim import DEFAULT_INSTANCE, add_clock_argument, stand_in_clock
+from executive.commands.sim import add_clock_argument, default_instance, stand_in_clock
 
 NAME = "demo"
 HELP = "regrasp a held-out object in the PyBullet stand-in (a child process) over zenoh"
@@ -78,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     from executive.session import RunOptions, run_task
 
     check_common(args)
-    instance = args.instance or DEFAULT_INSTANCE[args.category]
+    instance = args.instance or default_instance(args.category)
     if args.instance and ("/" in args.instance or Path(args.instance).exists()) and not Path(args.instance).is_dir():
         raise InvalidInput(f"--instance {args.instance!r}: no such folder")
     injector = make_injector(args)

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from core.errors import InvalidInput
+from core.objects.instance import CATEGORIES
 
 NAME = "register"
 HELP = "perceive and register an instance in the stand-in camera; report the functional point error"
@@ -25,7 +26,7 @@ CHAMFER_POINTS = 5000
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--category", required=True, choices=["spray_bottle", "watering_can"],
+    parser.add_argument("--category", required=True, choices=CATEGORIES,
                         help="object category")
     parser.add_argument("--instance", required=True,
                         help="instance folder (DESIGN.md §4) or a held-out instance name of the category")

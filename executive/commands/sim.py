@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from core.errors import InvalidInput
+from core.objects.instance import CATEGORIES
 from drivers.serve import ServeSpec, serve_until_signal
 from drivers.server_params import ServerParams
 from drivers.zconfig import DEFAULT_PORT, loopback
@@ -24,11 +25,17 @@ HELP = "serve the PyBullet stand-in (router on tcp/127.0.0.1:PORT) until interru
 SIM_BACKEND = "sim.backend:SimBackend"
 # the demo's held-out instances: the committed can grasp, placed exactly, is not functional on dark_green
 # (`python -m sim.objects.functional_search --category watering_can --check-held-out`), light_green it is
-DEFAULT_INSTANCE = {"spray_bottle": "white", "watering_can": "light_green"}
+
+
+def default_instance(category: str) -> str:
+    """The instance shown without ``--instance``: the category's ``demo_instance`` (``category.yaml``)."""
+    from core.objects.category import load_category
+
+    return load_category(category).default_instance()
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--category", default="spray_bottle", choices=sorted(DEFAULT_INSTANCE),
+    parser.add_argument("--category", default="spray_bottle", choices=CATEGORIES,
                         help="object category (default spray_bottle)")
     parser.add_argument("--instance", default=None,
                         help="instance folder, or a test or validation instance name (default white / light_green)")
@@ -117,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
                               clock=stand_in_clock(args))
     except ValueError as e:
         raise InvalidInput(str(e)) from e
-    scene = {"category": args.category, "instance": args.instance or DEFAULT_INSTANCE[args.category],
+    scene = {"category": args.category, "instance": args.instance or default_instance(args.category),
              "yaw_deg": float(args.yaw), "seed": int(args.seed)}
     spec = ServeSpec(backend=SIM_BACKEND, backend_kwargs={"gui": bool(args.gui), "seed": int(args.seed),
                                                              "debug_trace": args.debug_trace,

@@ -110,9 +110,11 @@ FINGERS_OPEN = {"spray_bottle": [0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.
 EFFORT_NM = {"spray_bottle": [6.0, 6.0, 4.0, 3.0, 2.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0],
              "watering_can": [6.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]}
 GRIPPER_WIDTH_M = {"spray_bottle": (0.015, 0.10), "watering_can": (0.015, 0.14)}
+# functional success (DESIGN.md §4): the robot frame judged against the functional point, and its tolerance [m]
+SUCCESS = {"spray_bottle": ("right_index_tip", 0.015), "watering_can": ("right_palm_center", 0.025)}
 # joints that must stop short of ``closed`` (on the object) for the grasp to hold: the spray bottle's thumb (squeezed
-# again after the hold on the validation bottles, it closed fully in 1 of 62 held trials and 3 of 4 dropped ones; see
-# ARTIFACTS.md)
+# again after the hold, it mostly closes fully once the bottle has dropped, almost never while the hand holds it; the
+# validation figures are in ARTIFACTS.md)
 HOLD_JOINTS = {"spray_bottle": ["right_thumb_joint0"], "watering_can": []}
 EXTENT_MARGIN = 0.15
 
@@ -168,6 +170,7 @@ def write_category(category: str, root: Path = ROOT) -> Path:
     data = {"category": category, "canonical": "canonical",
             "functional_grasp": functional_grasp(category, canonical.functional_point),
             "supportive_gripper": {"width_min_m": w_min, "width_max_m": w_max},
+            "success": {"frame": SUCCESS[category][0], "tolerance_m": SUCCESS[category][1]},
             "perception": size_prior(prior_from),
             "provenance": category_provenance(category, folder, prior_from).as_dict()}
     header = (f"# {category}: written by `{COMMAND}` (see ARTIFACTS.md).\n"

@@ -184,7 +184,7 @@ class Bench:
         qs = self._ik_path([*path, T_lift])
         if qs is None:
             return {"ik": False, "functional": False, "held": False, "tip_mm": np.inf, "palm_mm": np.inf,
-                    "stalled": [], "stalled_resqueeze": []}
+                    "judged_mm": np.inf, "stalled": [], "stalled_resqueeze": []}
         q_now = {n: float(self.robot.targets()[self.robot.index_of(n)]) for n in qs[0]}
         self._drive(q_now, qs[0], 1.5)
         for a, b in zip(qs[:-2], qs[1:-1], strict=True):
@@ -203,7 +203,8 @@ class Bench:
         self.backend.command_hand("right", closed, cat.grasp.effort_map())
         self.backend.step(1.0)
         return {"ik": True, "functional": bool(r["functional_success"]), "held": bool(r["grasp_success"]),
-                "tip_mm": 1000 * r["index_tip_distance_m"], "palm_mm": 1000 * r["palm_distance_m"], "stalled": stalled,
+                "tip_mm": 1000 * r["index_tip_distance_m"], "palm_mm": 1000 * r["palm_distance_m"],
+                "judged_mm": 1000 * r["functional_distance_m"], "stalled": stalled,
                 "stalled_resqueeze": self._stalled(closed)}
 
 
@@ -239,8 +240,8 @@ def sample_local(base: Candidate, rng: np.random.Generator, offset_m: float, ang
 
 
 def judged_mm(category: str, outcome: dict[str, Any]) -> float:
-    """The distance the functional verdict is judged by (DESIGN.md §4): index tip (spray) or palm (can) [mm]."""
-    return float(outcome["tip_mm"] if category == "spray_bottle" else outcome["palm_mm"])
+    """The distance the functional verdict is judged by (DESIGN.md §4; the category's ``success`` frame) [mm]."""
+    return float(outcome["judged_mm"])
 
 
 def perturbations(rng: np.random.Generator, n: int) -> list[np.ndarray]:

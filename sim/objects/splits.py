@@ -10,8 +10,8 @@ parameters (each range mapped to [0, 1]); validation parameters come last, from 
 by the training sampler, rejection-sampled at ``MIN_NORMALISED_DISTANCE`` from every test *and*
 every training instance. Validation cans all carry a rear handle (the training sampler with
 ``arch_handle=False``; the rose is drawn): the category's functional grasp holds a rear handle,
-and so do the held-out cans. Adding the validation draw left the training and test draws, and so
-their files, unchanged.
+and so do the held-out cans. The validation draw comes last and from its own seed, so the training and
+test draws, and so their files, do not depend on it.
 """
 
 from __future__ import annotations

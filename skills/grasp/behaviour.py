@@ -103,7 +103,7 @@ class Prepare(SkillBehaviour):
         if (last.cause == "object_dropped" and last.stage == "observe") or last.cause == "refinement_failed":
             return "lost" if holding.squeeze_left(ctx).held else ""
         # after any other failure the left hand holds nothing or has opened (its fingers then stand part-closed
-        # and look "short" of closed: five runs put nothing down before this check)
+        # and look "short" of closed, so their positions alone would have the hand put down an object it never held)
         if not ((last.cause == "handover_infeasible" and last.stage == "refine")
                 or last.cause == "functional_grasp_missed"):
             return ""

@@ -76,12 +76,12 @@ def right_hold_verdict(after: Any, hold_joints: tuple[str, ...], seen: ObjectEvi
     """The decision of :func:`verify_right_hold` from the re-squeezed fingers (a ``HoldCheck``), the grasp's
     hold joints and the camera's evidence; ``look_again`` waits ``HOLD_CONFIRM_S`` of robot time and looks once
     more. Every hold is confirmed by that second look: an object that was in the hand at the first look can be
-    sliding out of it (two false successes on record: the object seen in the hand, the fingers stopped short on
-    it or closed fully around a handle, and on the floor when the stand-in judged the run)."""
+    sliding out of it (seen in the hand, with the fingers stopped short on it or closed fully around a handle, it
+    can still end on the floor)."""
     view = f"{seen.seen} points seen" if seen.present else "not seen where expected"
     loose = after.loose(hold_joints)
     if loose:  # the thumb closed fully: nothing is between it and the fingers, whatever the camera sees there (a
-        # bottle fallen upright right below the hand, the right wrist: two false successes in traced runs)
+        # bottle fallen upright right below the hand, or the right wrist, can fill the view where it should be)
         return Failed("object_dropped", f"the right hand lost the object: {', '.join(loose)} closed on nothing "
                       f"({after.reason}; {seen.describe()})", {"closure": after.closure, "points": seen.seen,
                                                               "seen_through": seen.seen_through}), ""

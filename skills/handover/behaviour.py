@@ -59,7 +59,7 @@ class Handover(SkillBehaviour):
         f_xyz = (float(f[0]), float(f[1]), float(f[2]))
         touch = (AllowedContact("right_hand", f_xyz, 0.15),)
         # on the way to the pregrasp only the fingertips nearest the handle may come close to the object: a
-        # wider allowance let the right hand sweep through it and push it out of the left gripper
+        # wider allowance lets the right hand sweep through it and push it out of the left gripper
         near = (AllowedContact("right_hand", f_xyz, TRANSIT_TOUCH_M),)
         T_pre = plan.f_star @ geometry.translation(grasp.pregrasp_offset_m)
         failure = self._to_handover_pose(cancel, kin, plan, T_pre, near, q_full)
@@ -209,9 +209,10 @@ class Handover(SkillBehaviour):
         """The open left gripper backs out along its approach axis from where it is, then goes home around the
         object, which hangs in the right hand now (its registered points are an obstacle there; the right hand,
         which holds it, may touch them). If the way home cannot be planned around it, the arm stays where it backed
-        out to: the plain way home swept the gripper through a can held in the right hand and knocked it (a
-        light_green demo, the tree's success with the can resting on the left fingers). Returns the failure of the
-        way home (the caller then leaves the open gripper where it stopped and checks the right hand's hold)."""
+        out to: the plain way home can sweep the gripper through the object held in the right hand and knock it (a
+        can knocked that way can come to rest on the left fingers while the tree reports success). Returns the
+        failure of the way home (the caller then leaves the open gripper where it stopped and checks the right
+        hand's hold)."""
         from skills.kinematics.collision import AllowedContact
 
         ctx = self.context

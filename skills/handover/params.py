@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from core.loader import check_ranges
+
 RETREAT_M = 0.15
 PREGRASP_IK_TRIES = 4  # IK attempts (different random seeds) for a collision-free right pregrasp
 HELD_TOL_M = 0.02  # the left hand carried it to the handover pose: allow a little slip
@@ -26,7 +28,7 @@ class HandoverLeafParams:
             looks for turns up to the refinement's ``wide_max_rotation_deg``).
         remeasure_min_fitness: the fit's fitness accepted there (both rounds): the camera sees the object from
             another side than at the view pose, where the registered model (not the object's true shape) fits
-            it less well (0.6-0.65 in traced runs, even started at the true pose); to tell whether the object
+            it less well (a fitness near 0.6 even when started at the true pose); to tell whether the object
             turned in the gripper (``moved_deg``) such a fit still serves.
         remeasure_min_m: smaller corrections of f* need no new right pregrasp [m].
         moved_deg, moved_m: a re-measurement this far from the refined pose [deg], [m] means the object turned or
@@ -54,11 +56,6 @@ class HandoverLeafParams:
     verify_lift_m: float = 0.0
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.carry_speed <= 1.0:
-            raise ValueError(f"carry_speed must lie in (0, 1], got {self.carry_speed}")
-        for name in ("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "moved_deg", "moved_m", "seen_tol_m",
-                     "verify_lift_m"):
-            if not getattr(self, name) >= 0.0:
-                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
-        if not 0.0 <= self.remeasure_min_fitness <= 1.0:
-            raise ValueError(f"remeasure_min_fitness must lie in [0, 1], got {self.remeasure_min_fitness}")
+        check_ranges(self, share=("carry_speed",), fraction=("remeasure_min_fitness",),
+                     non_negative=("remeasure_max_deg", "remeasure_max_m", "remeasure_min_m", "moved_deg", "moved_m",
+                                   "seen_tol_m", "verify_lift_m"))

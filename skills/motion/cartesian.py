@@ -93,7 +93,7 @@ def swivel_line(model: RobotModel, arm: str, q_start: FullConfig, T_world_goal: 
     grid of elbow swivels (:func:`skills.kinematics.srs_ik.srs_ik`), and the collision-free solutions of
     consecutive steps chained by dynamic programming (least joint motion, no step over
     ``max_joint_step_rad`` in any joint). Numeric IK that tracks the line from the previous solution cannot
-    move the elbow out of the way: it drove the forearm into the table where the gripper turns in front of
+    move the elbow out of the way: it can drive the forearm into the table where the gripper turns in front of
     the camera. Other arms: :func:`linear_approach`.
 
     Args:

@@ -20,6 +20,7 @@ import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
 
 from core.errors import InvalidInput
+from core.loader import check_ranges
 from core.robot_config import JointLimit
 from core.trajectory import TrajectoryData
 
@@ -43,12 +44,8 @@ class TimingParams:
     blend_fraction: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("velocity_scale", "acceleration_scale", "jerk_scale", "blend_fraction"):
-            v = getattr(self, name)
-            if not 0.0 < v <= 1.0:
-                raise InvalidInput(f"TimingParams.{name} must be in (0, 1], got {v}")
-        if self.rate_hz <= 0:
-            raise InvalidInput(f"TimingParams.rate_hz must be > 0, got {self.rate_hz}")
+        check_ranges(self, share=("velocity_scale", "acceleration_scale", "jerk_scale", "blend_fraction"),
+                     positive=("rate_hz",))
 
 
 @dataclass(frozen=True)

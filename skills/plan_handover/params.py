@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from core.errors import InvalidInput
+from core.loader import check_ranges
 from skills.grasp.preshape import SupportivePreshape
 
 HANDOVER_INFEASIBLE = "handover_infeasible"
@@ -120,16 +121,12 @@ class HandoverParams:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        for name in ("min_hand_distance_m", "min_functional_distance_m", "quality_weight", "centre_weight"):
-            if not getattr(self, name) >= 0.0:
-                raise InvalidInput(f"HandoverParams.{name} must be >= 0, got {getattr(self, name)}")
+        check_ranges(self, non_negative=("min_hand_distance_m", "min_functional_distance_m", "quality_weight",
+                                         "centre_weight"), fraction=("closed_hand_fraction",))
         if self.max_seconds is not None and not (self.max_seconds > 0 and math.isfinite(self.max_seconds)):
             raise InvalidInput(f"HandoverParams.max_seconds must be > 0 (or null), got {self.max_seconds}")
         if self.max_evaluations is not None and not int(self.max_evaluations) >= 1:
             raise InvalidInput(f"HandoverParams.max_evaluations must be >= 1 (or null), got {self.max_evaluations}")
-        if not 0.0 <= self.closed_hand_fraction <= 1.0:
-            raise InvalidInput(f"HandoverParams.closed_hand_fraction must lie in [0, 1], got "
-                               f"{self.closed_hand_fraction}")
         if not 0.0 <= self.palm_facing_fraction <= 1.0 or not 0.0 <= self.palm_facing_spread_deg <= 180.0:
             raise InvalidInput("HandoverParams.palm_facing_fraction must lie in [0, 1] and palm_facing_spread_deg "
                                f"in [0, 180], got {self.palm_facing_fraction}, {self.palm_facing_spread_deg}")

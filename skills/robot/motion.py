@@ -135,9 +135,9 @@ def straight_carry(kin: Kinematics, start: dict[str, float], arm: str, q_goal_ar
     collision model, which holds the object: :func:`skills.motion.cartesian.swivel_line`), over lines that
     bulge up by ``CARRY_LIFTS_M`` in turn where the straight one is blocked.
 
-    A held object turns in the gripper when the gripper turns more than it must: planned joint-space paths
-    between the view pose and the handover pose turned the left gripper 275 deg median for a 100 deg change of
-    orientation (traced runs), and the object's turn grew with it.
+    A held object turns in the gripper when the gripper turns more than it must: a planned joint-space path
+    between the view pose and the handover pose can turn the left gripper far more than the rotation it needs,
+    and the object's turn grows with it.
 
     Returns:
         The ``swivel_line`` PlanResult over the arm's joints (found=False where the line leaves the arm's reach
@@ -249,8 +249,8 @@ def move_linear(ctx: SkillContext, arm: str, T_world_goal: np.ndarray, cancel: t
     result = linear_approach(kin.model, arm, start, T_world_goal, steps=steps, frame=frame, collision=collision,
                              allowed=allowed)
     if not result.found and frame in (None, kin.model.default_frame(arm)):
-        # numeric IK that tracks the line from the last solution can stall near a joint limit (a lift's last
-        # step at 0.0 mm / 0.13 deg ended three runs): the closed-form line, its elbow free, before giving up
+        # numeric IK that tracks the line from the last solution can stall near a joint limit (even a lift's last
+        # step, a fraction of a degree from the goal): the closed-form line, its elbow free, before giving up
         line = swivel_line(kin.model, arm, start, T_world_goal, steps=steps, collision=collision, allowed=allowed)
         if not line.found:
             return Failed("ik_failed", f"{what}: {result.reason}; with the elbow free: {line.reason}")

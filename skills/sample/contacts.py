@@ -138,8 +138,8 @@ def sweep_clear(caster: MeshRaycaster, pairs: ContactPairs, axes: np.ndarray, ap
     the surface farther out than that side's contact (by more than ``tolerance_m``) only where the object is
     solid from there to the contact (the same body, wider there); free space between that first touch and the
     contact means a separate part (a handle bar, a spout) that stops the finger before the body it was to
-    close on: not clear (a lying can's finger A came down on its handle bar in every first grasp of 15 runs);
-    so is a start inside the mesh (the opened finger would come down on that part).
+    close on: not clear (a lying can's handle bar can catch finger A on its way down to the body); so is a
+    start inside the mesh (the opened finger would come down on that part).
 
     Args:
         caster: the mesh. pairs: the closings (:func:`close_on_mesh`). axes: (N, 3) unit closing directions.

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from core.errors import InvalidInput
+from core.loader import check_ranges
 
 NO_SUPPORTIVE_GRASP = "no_supportive_grasp"
 
@@ -109,25 +110,14 @@ class SampleParams:
     keep_out_radius_m: float = 0.0
 
     def __post_init__(self) -> None:
-        positive_ints = ("n_cameras", "min_count", "max_count", "image_size_px", "max_pairs", "n_ranked",
-                         "cone_edges")
-        for name in positive_ints:
-            value = getattr(self, name)
-            if not isinstance(value, int) or value < 1:
-                raise InvalidInput(f"SampleParams.{name} must be a positive integer, got {value!r}")
-        if self.n_perturb < 0:
-            raise InvalidInput(f"SampleParams.n_perturb must be >= 0, got {self.n_perturb}")
-        floats = ("mu", "width_min_m", "width_max_m", "separation_m", "camera_distance_m",
-                  "pregrasp_offset_m", "max_grasp_depth_m", "perturb_pos_m", "perturb_angle_deg",
-                  "torsion_radius_m", "quality_threshold", "min_grasp_depth_m", "tilt_deg", "finger_reach_m",
-                  "support_clearance_m", "side_finger_offset_m", "keep_out_radius_m", "open_clearance_m",
-                  "max_open_width_m", "sweep_tolerance_m", "finger_thickness_m", "finger_width_m", "finger_spread_m")
-        for name in floats:
-            value = float(getattr(self, name))
-            if not math.isfinite(value) or value < 0.0:
-                raise InvalidInput(f"SampleParams.{name} must be a finite number >= 0, got {value!r}")
-        if self.mu <= 0.0:
-            raise InvalidInput(f"SampleParams.mu must be > 0, got {self.mu}")
+        check_ranges(self, positive_int=("n_cameras", "min_count", "max_count", "image_size_px", "max_pairs",
+                                         "n_ranked", "cone_edges"), count=("n_perturb",), positive=("mu",),
+                     non_negative=("width_min_m", "width_max_m", "separation_m", "camera_distance_m",
+                                   "pregrasp_offset_m", "max_grasp_depth_m", "perturb_pos_m", "perturb_angle_deg",
+                                   "torsion_radius_m", "quality_threshold", "min_grasp_depth_m", "tilt_deg",
+                                   "finger_reach_m", "support_clearance_m", "side_finger_offset_m",
+                                   "keep_out_radius_m", "open_clearance_m", "max_open_width_m", "sweep_tolerance_m",
+                                   "finger_thickness_m", "finger_width_m", "finger_spread_m"))
         if not 0.0 < self.width_min_m < self.width_max_m:
             raise InvalidInput(f"SampleParams width range must satisfy 0 < min < max, got "
                                f"[{self.width_min_m}, {self.width_max_m}]")

@@ -29,7 +29,7 @@ def test_unknown_top_level_key_names_the_valid_ones(tmp_path: Path) -> None:
 def test_bad_attempt_bound_and_malformed_yaml(tmp_path: Path) -> None:
     path = tmp_path / "t.yaml"
     path.write_text("attempts: {perceive: 0}\n")
-    with pytest.raises(ConfigError, match="attempts.perceive must be >= 1"):
+    with pytest.raises(ConfigError, match="Attempts.perceive must be an integer >= 1"):
         load_tree_config(path)
     path.write_text("tick_hz: [1,\n")
     with pytest.raises(ConfigError, match="malformed YAML"):

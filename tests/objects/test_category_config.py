@@ -93,8 +93,8 @@ def test_bad_files_give_config_errors(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("category", CATEGORIES)
 def test_functional_grasp_targets_lie_within_the_hand_joint_limits(category: str) -> None:
-    """The driver rejects a hand goal outside the URDF limits (a searched grasp once asked the thumb for 1.407
-    rad of its 1.4): the committed open and closed targets must lie inside them."""
+    """The driver rejects a hand goal outside the URDF limits (a searched grasp can ask a joint for a target just
+    past its limit): the committed open and closed targets must lie inside them."""
     grasp = load_category(category).grasp
     limits = load_robot_config().limits
     for targets in (grasp.open_map(), grasp.closed_map()):

@@ -159,7 +159,7 @@ def test_spray_grasp_survives_a_few_millimetres_of_pose_error(offset_m: tuple[fl
 @pytest.mark.parametrize("category", ["spray_bottle", "watering_can"])
 def test_open_hand_stays_clear_of_the_object_along_the_approach(category: str) -> None:
     """The right hand must not run into the object on its way to the functional grasp: in a handover the
-    compliant supportive gripper would let it push the object away (the old spray grasp sat 24 mm deep)."""
+    compliant supportive gripper would let it push the object away (as a palm placed too deep does)."""
     from sim.objects.functional_search import Bench, current
 
     cat = load_category(category)

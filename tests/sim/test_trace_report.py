@@ -62,7 +62,7 @@ def test_report_skips_closes_on_nothing_and_repeated_squeezes(tmp_path: Path) ->
     lines.sort(key=lambda x: x["t"])
     records = handover_closes(read_trace(_write(tmp_path / "t.jsonl", lines)))
     assert len(records) == 1 and records[0]["t"] == 11.0
-    # an older trace without hand contacts: counted apart
+    # a trace without hand contacts: counted apart
     old = [{k: v for k, v in x.items() if k != "hands_touch"} for x in _handover(10.0, [], ["right_hand"])]
     s = summary(handover_closes(read_trace(_write(tmp_path / "old.jsonl", old))))
     assert s["touching"] == 0 and s["outcomes"]["not_traced"] == {"held": 1}

@@ -164,8 +164,8 @@ def test_the_swivel_line_moves_the_elbow_out_of_the_way_where_tracking_ik_cannot
 
 
 def test_a_lift_where_tracking_ik_stalls_near_a_joint_limit_is_found_with_the_elbow_free() -> None:
-    """move_linear's fallback: the numeric line stops short of its pose a few steps in (a lift's last step at
-    0.0 mm / 0.13 deg ended three demo runs); the closed-form line reaches it."""
+    """move_linear's fallback: the numeric line stops short of its pose a few steps in (near a joint limit even a
+    lift's last step, a fraction of a degree from the goal, can stall it); the closed-form line reaches it."""
     from skills.motion.cartesian import swivel_line
 
     rng = np.random.default_rng(0)

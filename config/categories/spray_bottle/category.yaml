@@ -3,6 +3,7 @@
 # from the train instances; provenance: what each part was computed from
 category: spray_bottle
 canonical: canonical
+demo_instance: white
 functional_grasp:
   frame: right_palm_center
   xyz: [-0.023795, -0.046627, 0.13436]
@@ -15,6 +16,7 @@ functional_grasp:
   max_effort_nm: [6.0, 6.0, 4.0, 3.0, 2.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]
   hold_joints: [right_thumb_joint0]
 supportive_gripper: {width_min_m: 0.015, width_max_m: 0.1}
+success: {frame: right_index_tip, tolerance_m: 0.015}
 perception:
   extent_min_m: [0.1194, 0.0599, 0.0485]
   extent_max_m: [0.3349, 0.1336, 0.0974]

@@ -3,6 +3,7 @@
 # from the train instances; provenance: what each part was computed from
 category: watering_can
 canonical: canonical
+demo_instance: light_green
 functional_grasp:
   frame: right_palm_center
   xyz: [-0.119925, -0.009573, 0.099791]
@@ -14,6 +15,7 @@ functional_grasp:
   closed: [0.937, 0.581, 0.139, 1.6, 1.735, 1.6, 1.836, 1.483, 1.797, 1.6, 1.584]
   max_effort_nm: [6.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0, 6.0, 4.0]
 supportive_gripper: {width_min_m: 0.015, width_max_m: 0.14}
+success: {frame: right_palm_center, tolerance_m: 0.025}
 perception:
   extent_min_m: [0.1781, 0.1441, 0.0835]
   extent_max_m: [0.3575, 0.3552, 0.1462]
