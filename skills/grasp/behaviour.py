@@ -9,7 +9,6 @@ gripper. The object may move while the fingers close (it does in physics): ``ref
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -20,7 +19,7 @@ from skills.base import keys
 from skills.base.leaf import Done, Failed, Outcome, SkillBehaviour
 from skills.base.record import record_estimate
 from skills.grasp import evidence, holding
-from skills.grasp.inhand import MIN_SEEN, HoldCheck, fingers_hold, gripper_side_fingers, missing_side_finger
+from skills.grasp.inhand import HoldCheck, fingers_hold, gripper_side_fingers, missing_side_finger
 from skills.grasp.params import (
     DIRECT_SEEN_TOL_M,
     LIFT_M,
@@ -155,40 +154,6 @@ class Prepare(SkillBehaviour):
         return None
 
 
-def lift_verdict(seen: Any, on_table: Callable[[], int], squeeze: Callable[[], HoldCheck]
-                 ) -> tuple[Failed | None, HoldCheck | None]:
-    """The camera's word on the lifted object, after the fingers said they hold something.
-
-    The gripper may hide the object from the head camera. It missed if the object is still seen where it lay
-    (``on_table``: points seen there), or if the camera sees through where it should hang and nothing else is next
-    to the gripper (``seen.gone``); but an object turned in the grasp can hang hidden under the gripper while the
-    camera sees the table past where it should be. So then the fingers close again (``squeeze``): their last
-    targets stay where they stalled when the object slips out, so their positions alone cannot tell, closed again
-    they stop short only on something held. Hidden or held, the fingers' verdict stands (the view pose measures
-    where the object sits).
-
-    Args:
-        seen: ``ObjectEvidence`` at the pose the grasp expects the object in.
-        on_table: counts points seen where the object lay before the grasp (called only when it is not seen).
-        squeeze: closes the fingers again and judges them (called only when the camera says gone).
-
-    Returns:
-        (``grasp_missed`` or None, the squeeze's ``HoldCheck`` when the fingers were closed again).
-    """
-    if seen.present:
-        return None, None
-    n_left = on_table()
-    if n_left >= MIN_SEEN:
-        return Failed("grasp_missed", f"the object is still where it lay ({n_left} points seen there, {seen.seen} in "
-                      f"the gripper)", {"points": seen.seen, "points_on_table": n_left}), None
-    if not seen.gone:
-        return None, None
-    again = squeeze()
-    if again.held:
-        return None, again
-    return Failed("grasp_missed", f"the camera sees through where the object should hang ({seen.describe()}) and the "
-                  f"fingers close on nothing when closed again: {again.reason}",
-                  {"points": seen.seen, "seen_through": seen.seen_through, "closure": again.closure}), again
 
 
 class SupportiveGrasp(SkillBehaviour):
@@ -251,7 +216,7 @@ class SupportiveGrasp(SkillBehaviour):
             return evidence.object_seen_in_hand(ctx, after, "left", frame, reg, reg.T_world_object, LIFT_SEEN_TOL_M,
                                                min_z_world=robot.table.top_z + 0.02)
 
-        failure, squeezed = lift_verdict(seen, on_table, lambda: holding.squeeze_left(ctx))
+        failure, squeezed = holding.lift_verdict(seen, on_table, lambda: holding.squeeze_left(ctx))
         if squeezed is not None:
             if ctx.recorder is not None:
                 ctx.recorder.event("hand", stage="grasp", side="left", held=squeezed.held, reason=squeezed.reason,

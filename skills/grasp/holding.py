@@ -13,6 +13,7 @@ import numpy as np
 from skills.base.context import SkillContext
 from skills.base.leaf import Failed
 from skills.grasp.evidence import ObjectEvidence, object_evidence
+from skills.grasp.inhand import MIN_SEEN, HoldCheck
 from skills.robot.models import kinematics
 from skills.robot.motion import command_hand, measured_q, wait_robot_time
 
@@ -105,3 +106,39 @@ def right_hold_verdict(after: Any, hold_joints: tuple[str, ...], seen: ObjectEvi
     return Failed("object_dropped", f"the right hand lost the object: {after.reason}, and the camera does "
                   f"not see it in the hand ({seen.describe()})",
                   {"closure": after.closure, "points": seen.seen, "seen_through": seen.seen_through}), ""
+
+
+def lift_verdict(seen: Any, on_table: Callable[[], int], squeeze: Callable[[], HoldCheck]
+                 ) -> tuple[Failed | None, HoldCheck | None]:
+    """The camera's word on the lifted object, after the fingers said they hold something.
+
+    The gripper may hide the object from the head camera. It missed if the object is still seen where it lay
+    (``on_table``: points seen there), or if the camera sees through where it should hang and nothing else is next
+    to the gripper (``seen.gone``); but an object turned in the grasp can hang hidden under the gripper while the
+    camera sees the table past where it should be. So then the fingers close again (``squeeze``): their last
+    targets stay where they stalled when the object slips out, so their positions alone cannot tell, closed again
+    they stop short only on something held. Hidden or held, the fingers' verdict stands (the view pose measures
+    where the object sits).
+
+    Args:
+        seen: ``ObjectEvidence`` at the pose the grasp expects the object in.
+        on_table: counts points seen where the object lay before the grasp (called only when it is not seen).
+        squeeze: closes the fingers again and judges them (called only when the camera says gone).
+
+    Returns:
+        (``grasp_missed`` or None, the squeeze's ``HoldCheck`` when the fingers were closed again).
+    """
+    if seen.present:
+        return None, None
+    n_left = on_table()
+    if n_left >= MIN_SEEN:
+        return Failed("grasp_missed", f"the object is still where it lay ({n_left} points seen there, {seen.seen} in "
+                      f"the gripper)", {"points": seen.seen, "points_on_table": n_left}), None
+    if not seen.gone:
+        return None, None
+    again = squeeze()
+    if again.held:
+        return None, again
+    return Failed("grasp_missed", f"the camera sees through where the object should hang ({seen.describe()}) and the "
+                  f"fingers close on nothing when closed again: {again.reason}",
+                  {"points": seen.seen, "seen_through": seen.seen_through, "closure": again.closure}), again

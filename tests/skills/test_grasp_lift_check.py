@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from skills.grasp.behaviour import lift_verdict
 from skills.grasp.evidence import ObjectEvidence
+from skills.grasp.holding import lift_verdict
 from skills.grasp.inhand import HoldCheck
 
 HELD = HoldCheck(True, "3 fingers stopped short (closure 0.62)", ("a", "b", "c"), 0.62)
