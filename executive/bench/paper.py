@@ -53,6 +53,12 @@ from executive.parallel import add_pool_arguments
 HELP = "the paper's protocol: Table I (success) and Table II (runtime) in the stand-in"
 ROOT = Path(__file__).resolve().parents[2]
 YAWS_DEG = {"spray_bottle": (-45.0, 0.0, 45.0), "watering_can": (-30.0, 0.0, 30.0)}
+DEFAULT_YAWS_DEG = (-45.0, 0.0, 45.0)  # a category the paper did not try
+
+
+def protocol_yaws(category: str) -> tuple[float, ...]:
+    """The yaws the paper's protocol lays ``category`` at [deg] (another category: -45, 0, 45)."""
+    return YAWS_DEG.get(category, DEFAULT_YAWS_DEG)
 STAND_IN_START_S = 180.0  # a stand-in builds its collision geometry before it listens [s, wall]
 COMPONENT_ROWS = (
     ("segmentation", "Semantic Segmentation"),
@@ -75,6 +81,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--instances", metavar="DIR", default=None,
                         help="run the instance folders under DIR instead of the held-out test set")
     parser.add_argument("--yaws", type=float, nargs="*", default=None, help="override the yaws [deg]")
+    parser.add_argument("--tree-config", metavar="FILE", default=None,
+                        help="the tree config to run (default config/trees/regrasp.yaml): A/B a setting on the "
+                             "validation split")
     parser.add_argument("--markdown", metavar="FILE", default=None, help="write Tables I and II as Markdown")
     parser.add_argument("--figure", metavar="FILE", default=None, help="write a PNG figure of the results")
     parser.add_argument("--record-dir", default="", help="keep each trial's run record under this folder")
@@ -410,11 +419,12 @@ def run(args: argparse.Namespace) -> int:
     for cat in cats:
         instances = _instances(args, cat)
         if instances:
-            scenes[cat] = (instances, tuple(args.yaws) if args.yaws else YAWS_DEG[cat])
+            scenes[cat] = (instances, tuple(args.yaws) if args.yaws else protocol_yaws(cat))
     if not scenes:
         raise InvalidInput("no instances to run")
     record_dir = str(Path(args.record_dir).absolute()) if args.record_dir else None
-    specs = paper_trials(scenes, args.trials, seed, args.clock, load_tree_config(), inject, record_dir)
+    specs = paper_trials(scenes, args.trials, seed, args.clock, load_tree_config(args.tree_config), inject,
+                         record_dir)
     t0 = time.perf_counter()
     try:
         with TrialBar(len(specs), "functional", quiet=args.quiet) as bar:

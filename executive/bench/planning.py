@@ -222,7 +222,7 @@ def _carry(model: Any, cm: Any, tree: Any, q_from: np.ndarray, q_to: np.ndarray,
 def run_category(name: str, yaws: tuple[float, ...], seed: int, repeat: int, kin: Any, tree: Any,
                  only: list[str] | None = None) -> dict[str, Any]:
     from core.objects.category import load_category
-    from executive.bench.paper import YAWS_DEG
+    from executive.bench.paper import protocol_yaws
     from sim.backend import SimBackend
 
     category = load_category(name)
@@ -231,7 +231,7 @@ def run_category(name: str, yaws: tuple[float, ...], seed: int, repeat: int, kin
     folders = [f for f in category.instance_folders("test") if only is None or f.name in only]
     with SimBackend(seed=seed) as sim:
         for folder in folders:
-            for yaw in yaws or YAWS_DEG[name]:
+            for yaw in yaws or protocol_yaws(name):
                 scene_seed = seed + int(yaw) % 997  # bench paper's first trial
                 t0 = time.perf_counter()
                 prepared = prepare_scene(sim, category, str(folder), float(yaw), scene_seed, tree)

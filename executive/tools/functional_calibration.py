@@ -30,10 +30,9 @@ import yaml
 
 from core.objects.instance import CATEGORIES
 from core.objects.provenance import Provenance
+from executive.bench.paper import protocol_yaws
 from skills.register.calibration import FILE_NAME
 
-YAWS_DEG = {"spray_bottle": (-45.0, 0.0, 45.0), "watering_can": (-30.0, 0.0, 30.0)}
-DEFAULT_YAWS_DEG = (-45.0, 0.0, 45.0)  # the training views of another category
 OUTLIER_M = 0.04
 RIDGE = (0.01, 0.1)
 MIN_INSTANCES = {"offset": 3, "linear": 8}  # the linear model has 4 coefficients per axis: 2 instances each
@@ -62,7 +61,7 @@ def residuals(category: str, seed: int, functional_weight: float = 0.0, split: s
     with SimBackend(seed=seed) as sim:
         for folder in cat.instance_folders(split):
             inst = load_instance(folder)
-            for yaw in YAWS_DEG.get(category, DEFAULT_YAWS_DEG):
+            for yaw in protocol_yaws(category):
                 sim.reset_scene({"category": category, "instance": str(folder), "yaw_deg": yaw, "seed": seed})
                 frame = sim.capture(sim.config.camera.name)
                 obs = perceive_geometric(frame.depth, frame.K, frame.T_world_camera, mesh, params)
