@@ -15,7 +15,6 @@ def translation(xyz: Any) -> np.ndarray:
     return T
 
 
-
 def transform_points(T: np.ndarray, points: np.ndarray) -> np.ndarray:
     """(N, 3) points moved by the pose ``T`` (4, 4): ``R p + t``."""
     return np.asarray(points) @ T[:3, :3].T + T[:3, 3]

@@ -15,13 +15,8 @@ from skills.grasp.inhand import MIN_SEEN
 from skills.robot.models import kinematics, object_box
 
 SEE_THROUGH_M = 0.03  # a depth reading this far behind an expected surface point sees through it
-
-
 HAND_EXCLUDE_M = 0.03  # depth points this close to a hand link frame are the hand, not the object
-
-
 SELF_FILTER_PAD_M = 0.0  # and points inside a hand's collision sphere (they overshoot the links by ~1 cm)
-
 
 
 def _hand_regions(ctx: SkillContext, q: dict[str, float], side: str) -> tuple[np.ndarray, np.ndarray]:
@@ -36,7 +31,6 @@ def _hand_regions(ctx: SkillContext, q: dict[str, float], side: str) -> tuple[np
     hands = np.isin(np.asarray(kin.collision.spheres.group), ("left_hand", "right_hand"))
     return (np.vstack([hand, centres[hands]]),
             np.concatenate([np.full(len(hand), HAND_EXCLUDE_M), radii[hands] + SELF_FILTER_PAD_M]))
-
 
 
 def depth_without_hand(ctx: SkillContext, q: dict[str, float], frame: Any, side: str) -> np.ndarray:
@@ -55,13 +49,11 @@ def depth_without_hand(ctx: SkillContext, q: dict[str, float], frame: Any, side:
     return depth
 
 
-
 def _cloud(frame: Any, min_z_world: float) -> np.ndarray:
     from skills.grasp.inhand import depth_points_world
 
     cloud = depth_points_world(frame.depth, frame.K, frame.T_world_camera)
     return cloud[cloud[:, 2] > min_z_world]
-
 
 
 def object_seen_in_hand(ctx: SkillContext, q: dict[str, float], side: str, frame: Any, registration: Any,
@@ -73,7 +65,6 @@ def object_seen_in_hand(ctx: SkillContext, q: dict[str, float], side: str, frame
     surface = transform_points(T_world_object, registration.mesh_in_object_frame().vertices)
     exclude, radius = _hand_regions(ctx, q, side)
     return surface_points_seen(_cloud(frame, min_z_world), surface, tol_m, exclude, radius)
-
 
 
 @dataclass(frozen=True)
@@ -107,7 +98,6 @@ class ObjectEvidence:
 
     def describe(self) -> str:
         return f"{self.seen_through} points behind it, {self.seen} on it, {self.near_hand} next to the hand"
-
 
 
 def object_evidence(ctx: SkillContext, q: dict[str, float], side: str, frame: Any, registration: Any,

@@ -20,7 +20,6 @@ from skills.robot.motion import command_hand, measured_q, wait_robot_time
 HOLD_CONFIRM_S = 1.5  # robot time before the second look that confirms the right hand's hold [s]
 
 
-
 def squeeze_left(ctx: SkillContext) -> Any:
     """Close the left gripper again (its closed preset, its preset efforts) and judge the fingers anew: after a
     stall they keep their last targets, so where they stand cannot tell whether the object has slipped out;
@@ -31,7 +30,6 @@ def squeeze_left(ctx: SkillContext) -> Any:
     open_q, closed_q = robot.hand_preset("left", "open"), robot.hand_preset("left", "closed")
     reply = command_hand(ctx, "left", closed_q, robot.hand_preset("left", "max_effort_nm"))
     return fingers_hold(reply.state.as_dict(), open_q, closed_q, reply.stalled)
-
 
 
 def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.ndarray, tol_m: float,
@@ -69,7 +67,6 @@ def verify_right_hold(ctx: SkillContext, registration: Any, T_palm_object: np.nd
         return object_evidence(ctx, measured_q(ctx), "right", again, registration, T_world_expected, tol_m, above_z)
 
     return right_hold_verdict(after, grasp.hold_joints, seen, look_again)
-
 
 
 def right_hold_verdict(after: Any, hold_joints: tuple[str, ...], seen: ObjectEvidence,

@@ -17,7 +17,6 @@ from skills.kinematics.ik import solve_ik
 _local = threading.local()
 
 
-
 @dataclass
 class Kinematics:
     """Per-thread robot model and collision model (pinocchio Data is not thread-safe)."""
@@ -25,7 +24,6 @@ class Kinematics:
     model: Any
     collision: Any
     points: np.ndarray | None = None  # the static points the collision model holds (kept: compared by identity)
-
 
 
 def kinematics(ctx: SkillContext) -> Kinematics:
@@ -41,7 +39,6 @@ def kinematics(ctx: SkillContext) -> Kinematics:
     return kin
 
 
-
 def set_obstacles(kin: Kinematics, points_world: np.ndarray | None) -> None:
     """Observed points as static obstacles (EDT rebuilt only when another array is given). The array itself is
     kept and compared by identity: an ``id`` alone could be reused by a new array once the old one is freed, and
@@ -51,7 +48,6 @@ def set_obstacles(kin: Kinematics, points_world: np.ndarray | None) -> None:
         kin.points = points_world
 
 
-
 def object_box(registration: Any) -> tuple[np.ndarray, float]:
     """Box centre (3,) of the registered mesh in its object frame and its bounding radius [m]."""
     v = np.asarray(registration.mesh_in_object_frame().vertices)
@@ -59,13 +55,11 @@ def object_box(registration: Any) -> tuple[np.ndarray, float]:
     return center, float(np.linalg.norm(v - center, axis=1).max())
 
 
-
 def held_spheres(registration: Any, T_ee_object: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`object_spheres` of an object held at ``T_ee_object`` (4, 4) in the left gripper, as
     ``CollisionModel.set_held_object`` takes them: (radii (K,), centres (K, 3) in ``left_ee``)."""
     centres, radii = object_spheres(registration)
     return radii, transform_points(T_ee_object, centres)
-
 
 
 def object_spheres(registration: Any, k: int = 4) -> tuple[np.ndarray, np.ndarray]:
@@ -85,7 +79,6 @@ def object_spheres(registration: Any, k: int = 4) -> tuple[np.ndarray, np.ndarra
         centres.append(c)
         radii.append(float(np.linalg.norm(part - c, axis=1).max()) + 1e-3)
     return np.array(centres), np.array(radii)
-
 
 
 def collision_free_ik(kin: Kinematics, arm: str, T_world_tool: np.ndarray, q_ref: np.ndarray, q_full: Any,

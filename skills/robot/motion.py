@@ -19,22 +19,14 @@ from skills.base.leaf import Failed
 from skills.robot.models import Kinematics, kinematics
 
 LIMIT_SLACK_RAD = 1e-4  # measured or solved positions this close outside a limit are projected onto it
-
-
 CARRY_STEP_M = 0.02  # the straight carry's IK steps: at most this far [m]
-
-
 CARRY_STEP_DEG = 5.0  # and this much turn [deg] apart
-
-
 CARRY_LIFTS_M = (0.0, 0.1, 0.2, 0.3)  # the straight carry's line, then bulging up this much at its middle [m]
-
 
 
 def measured_q(ctx: SkillContext) -> dict[str, float]:
     """The robot's measured joint positions by name [rad]."""
     return ctx.client.joint_state().as_dict()
-
 
 
 def start_state(ctx: SkillContext) -> dict[str, float]:
@@ -44,11 +36,9 @@ def start_state(ctx: SkillContext) -> dict[str, float]:
     return {j: min(max(v, limits[j].lower), limits[j].upper) if j in limits else v for j, v in measured_q(ctx).items()}
 
 
-
 def arm_goal(ctx: SkillContext, arm: str, q_arm: np.ndarray) -> dict[str, float]:
     names = ctx.robot.groups[f"{arm}_arm"]
     return {n: float(v) for n, v in zip(names, q_arm, strict=True)}
-
 
 
 def execute(ctx: SkillContext, trajectory: Any, cancel: threading.Event, what: str) -> Failed | None:
@@ -65,7 +55,6 @@ def execute(ctx: SkillContext, trajectory: Any, cancel: threading.Event, what: s
         return Failed(cause, f"{what}: {result.status} ({result.error}) {result.message}".strip(),
                       {"goal_id": result.goal_id, "error": result.error})
     return None
-
 
 
 def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Event, what: str,
@@ -86,7 +75,6 @@ def move_joints(ctx: SkillContext, goal: dict[str, float], cancel: threading.Eve
     if cancel.is_set():
         return Failed("motion_execution_failed", f"{what}: cancelled")
     return _time_and_execute(ctx, planned.path, planned.joint_names, cancel, what, speed)
-
 
 
 def plan_joints(ctx: SkillContext, goal: dict[str, float], what: str, allowed: tuple[Any, ...] = (),
@@ -114,7 +102,6 @@ def plan_joints(ctx: SkillContext, goal: dict[str, float], what: str, allowed: t
     return result
 
 
-
 def scaled_limits(limits: dict[str, Any], speed: float) -> dict[str, Any]:
     """Joint limits with velocity x speed, acceleration x speed^2, jerk x speed^3 (positions unchanged)."""
     import dataclasses
@@ -125,7 +112,6 @@ def scaled_limits(limits: dict[str, Any], speed: float) -> dict[str, Any]:
         return dict(limits)
     return {j: dataclasses.replace(lim, velocity=lim.velocity * speed, acceleration=lim.acceleration * speed ** 2,
                                    jerk=lim.jerk * speed ** 3) for j, lim in limits.items()}
-
 
 
 def straight_carry(kin: Kinematics, start: dict[str, float], arm: str, q_goal_arm: np.ndarray,
@@ -167,7 +153,6 @@ def straight_carry(kin: Kinematics, start: dict[str, float], arm: str, q_goal_ar
     return dataclasses.replace(line, seconds=seconds)  # every line searched
 
 
-
 def carry(ctx: SkillContext, arm: str, q_goal_arm: np.ndarray, cancel: threading.Event, what: str,
           allowed: tuple[Any, ...] = (), speed: float = 1.0) -> Failed | None:
     """Carry the held object to where ``q_goal_arm`` puts the tool: the :func:`straight_carry` timed through its
@@ -177,7 +162,6 @@ def carry(ctx: SkillContext, arm: str, q_goal_arm: np.ndarray, cancel: threading
     if line.found:
         return execute_path(ctx, line, cancel, f"{what} (straight)", speed)
     return move_joints(ctx, arm_goal(ctx, arm, q_goal_arm), cancel, what, allowed=allowed, speed=speed)
-
 
 
 def record_line(ctx: SkillContext, what: str, line: Any) -> None:
@@ -192,7 +176,6 @@ def record_line(ctx: SkillContext, what: str, line: Any) -> None:
                            steps=max(len(line.path) - 1, 0), seconds=round(line.seconds, 3))
 
 
-
 def execute_path(ctx: SkillContext, line: Any, cancel: threading.Event, what: str, speed: float = 1.0,
                  along: bool = True) -> Failed | None:
     """Time a planned joint path and execute it: a dense one (a :func:`straight_carry`) as one motion along it
@@ -202,12 +185,10 @@ def execute_path(ctx: SkillContext, line: Any, cancel: threading.Event, what: st
     return _time_and_execute(ctx, line.path, line.joint_names, cancel, what, speed, along=along)
 
 
-
 def _log3(R: np.ndarray) -> np.ndarray:
     import pinocchio as pin
 
     return np.asarray(pin.log3(R))
-
 
 
 def _time_and_execute(ctx: SkillContext, path: np.ndarray, joints: tuple[str, ...], cancel: threading.Event,
@@ -229,7 +210,6 @@ def _time_and_execute(ctx: SkillContext, path: np.ndarray, joints: tuple[str, ..
     if ctx.recorder is not None:  # which motion each step took, and how long it was timed to take
         ctx.recorder.event("motion", what=what, waypoints=len(path), duration_s=round(timed.trajectory.duration_s, 3))
     return execute(ctx, timed.trajectory, cancel, what)
-
 
 
 def move_linear(ctx: SkillContext, arm: str, T_world_goal: np.ndarray, cancel: threading.Event, what: str,
@@ -260,11 +240,9 @@ def move_linear(ctx: SkillContext, arm: str, T_world_goal: np.ndarray, cancel: t
     return _time_and_execute(ctx, result.path, result.joint_names, cancel, what)
 
 
-
 def command_hand(ctx: SkillContext, side: str, positions: dict[str, float], efforts: dict[str, float]) -> Any:
     """Drive a hand and wait until its fingers settled; returns the driver's HandResult."""
     return ctx.client.hand(side, positions, efforts)
-
 
 
 def wait_robot_time(ctx: SkillContext, seconds: float, wall_timeout_s: float = 3.0) -> None:
