@@ -18,12 +18,24 @@ from skills.kinematics.model import RobotModel
 from skills.plan_handover import (
     HANDOVER_INFEASIBLE,
     HandoverParams,
+    HandoverProblem,
     joint_limit_proximity_cost,
     plan_handover,
     replan_from_grasp,
 )
-from skills.plan_handover.algorithm import HandoverProblem
 from skills.sample import SampleParams, sample_supportive_grasps
+
+
+def _plan(grasps, T_world_functional, robot, collision, params=None, **problem):
+    """plan_handover over the HandoverProblem of these arguments."""
+    return plan_handover(grasps, HandoverProblem(T_world_functional, robot, collision, params, **problem))
+
+
+def _replan(T_world_grasp, T_world_functional, robot, collision, params=None, q_ref_left=None, q_ref_right=None,
+            **problem):
+    """replan_from_grasp over the HandoverProblem of these arguments."""
+    return replan_from_grasp(T_world_grasp, HandoverProblem(T_world_functional, robot, collision, params, **problem),
+                             q_ref_left=q_ref_left, q_ref_right=q_ref_right)
 
 
 def functional_in_object() -> np.ndarray:
@@ -56,12 +68,8 @@ def scene():
 @pytest.fixture(scope="module")
 def plan(scene, robot, collision):
     mesh, grasps, T_obj, f = scene
-    return plan_handover(
-        grasps,
-        HandoverProblem(
-            f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj, object_points_world=mesh.vertices
-        ),
-    )
+    return _plan(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                         object_points_world=mesh.vertices)
 
 
 def _rot_err(A: np.ndarray, B: np.ndarray) -> float:
@@ -76,9 +84,8 @@ def test_plan_keeps_the_object_relative_pose_of_both_hands(plan, scene):
     np.testing.assert_allclose(plan.q_star, plan.T_j @ q, atol=1e-12)
     np.testing.assert_allclose(plan.T_world_object_handover, plan.T_j @ T_obj, atol=1e-12)
     # the object keeps its pose in the gripper
-    np.testing.assert_allclose(
-        np.linalg.inv(plan.q_star) @ plan.T_world_object_handover, np.linalg.inv(q) @ T_obj, atol=1e-9
-    )
+    np.testing.assert_allclose(np.linalg.inv(plan.q_star) @ plan.T_world_object_handover,
+                               np.linalg.inv(q) @ T_obj, atol=1e-9)
 
 
 def test_plan_joint_configurations_reach_both_hand_poses(plan, robot, collision):
@@ -91,9 +98,8 @@ def test_plan_joint_configurations_reach_both_hand_poses(plan, robot, collision)
     assert robot.within_limits(q_full)
     lo = np.concatenate([robot.chains["left"].lower, robot.chains["right"].lower])
     hi = np.concatenate([robot.chains["left"].upper, robot.chains["right"].upper])
-    assert plan.cost == pytest.approx(
-        joint_limit_proximity_cost(np.concatenate([plan.q_left, plan.q_right]), lo, hi, HandoverParams().eps_rad)
-    )
+    assert plan.cost == pytest.approx(joint_limit_proximity_cost(np.concatenate([plan.q_left, plan.q_right]), lo,
+                                                                 hi, HandoverParams().eps_rad))
     assert 0.0 <= plan.cost < 1.0
     touch = [AllowedContact("right_hand", tuple(float(v) for v in plan.f_star[:3, 3]), 0.12)]
     assert collision.check(q_full, touch).free  # the right hand may touch the held object only
@@ -101,12 +107,8 @@ def test_plan_joint_configurations_reach_both_hand_poses(plan, robot, collision)
 
 def test_held_object_bounding_sphere_is_collision_checked(scene, robot, collision):
     _, grasps, T_obj, f = scene
-    r = plan_handover(
-        grasps[:2],
-        HandoverProblem(
-            f, robot, collision, HandoverParams(seed=0), object_radius_m=0.8, object_center_world=T_obj[:3, 3]
-        ),
-    )  # a 0.8 m sphere always collides
+    r = _plan(grasps[:2], f, robot, collision, HandoverParams(seed=0), object_radius_m=0.8,
+                      object_center_world=T_obj[:3, 3])  # a 0.8 m sphere always collides
     assert not r.found and r.reason.startswith(HANDOVER_INFEASIBLE)
     assert r.rejected.get("collision", 0) > 0 and r.n_evaluated == 0
 
@@ -120,12 +122,8 @@ def test_plan_supportive_grasp_and_pregrasp_joints_reach_the_grasp(plan, scene, 
 
 def test_plan_is_seeded(scene, robot, collision, plan):
     mesh, grasps, T_obj, f = scene
-    again = plan_handover(
-        grasps,
-        HandoverProblem(
-            f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj, object_points_world=mesh.vertices
-        ),
-    )
+    again = _plan(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                          object_points_world=mesh.vertices)
     assert again.grasp_index == plan.grasp_index and again.cost == plan.cost
     np.testing.assert_array_equal(again.T_j, plan.T_j)
 
@@ -134,21 +132,9 @@ def test_object_far_out_of_reach_is_handover_infeasible_with_counts(scene, robot
     mesh, grasps, T_obj, f = scene
     shift = np.eye(4)
     shift[0, 3] = 1.5
-    far = [
-        type(g)(
-            shift @ g.T_world_grasp,
-            shift @ g.T_world_pregrasp,
-            g.width_m,
-            g.quality,
-            g.contacts_world,
-            g.normals_world,
-            g.flipped,
-        )
-        for g in grasps
-    ]
-    r = plan_handover(
-        far, HandoverProblem(shift @ f, robot, collision, HandoverParams(seed=0), T_world_object=shift @ T_obj)
-    )
+    far = [type(g)(shift @ g.T_world_grasp, shift @ g.T_world_pregrasp, g.width_m, g.quality, g.contacts_world,
+                   g.normals_world, g.flipped) for g in grasps]
+    r = _plan(far, shift @ f, robot, collision, HandoverParams(seed=0), T_world_object=shift @ T_obj)
     assert not r.found and r.q_star is None and r.grasp_index == -1 and r.cost == 1.0
     assert r.reason.startswith(HANDOVER_INFEASIBLE)
     assert r.rejected == {"grasp_infeasible": len(grasps)}
@@ -157,41 +143,28 @@ def test_object_far_out_of_reach_is_handover_infeasible_with_counts(scene, robot
 def test_replan_from_the_held_grasp_searches_only_transforms(plan, scene, robot, collision):
     mesh, grasps, T_obj, f = scene
     q = grasps[plan.grasp_index].T_world_grasp
-    r = replan_from_grasp(
-        q,
-        HandoverProblem(
-            f, robot, collision, HandoverParams(seed=1), T_world_object=T_obj, object_points_world=mesh.vertices
-        ),
-    )
+    r = _replan(q, f, robot, collision, HandoverParams(seed=1), T_world_object=T_obj,
+                          object_points_world=mesh.vertices)
     assert r.found and r.grasp_index == 0
     np.testing.assert_allclose(np.linalg.inv(r.q_star) @ r.f_star, np.linalg.inv(q) @ f, atol=1e-6)
     np.testing.assert_allclose(r.q_star, r.T_j @ q, atol=1e-12)
     # from the planned handover itself the identity is feasible: the best cost cannot be worse
-    again = replan_from_grasp(
-        plan.q_star,
-        HandoverProblem(
-            plan.f_star,
-            robot,
-            collision,
-            HandoverParams(seed=2, n_transforms=1),
-            object_points_world=(plan.T_j[:3, :3] @ mesh.vertices.T).T + plan.T_j[:3, 3],
-        ),
-        q_ref_left=plan.q_left,
-        q_ref_right=plan.q_right,
-    )
+    again = _replan(plan.q_star, plan.f_star, robot, collision, HandoverParams(seed=2, n_transforms=1),
+                              q_ref_left=plan.q_left, q_ref_right=plan.q_right,
+                              object_points_world=(plan.T_j[:3, :3] @ mesh.vertices.T).T + plan.T_j[:3, 3])
     assert again.found and again.cost <= plan.cost + 1e-9
 
 
 def test_bad_poses_raise_invalid_input(scene, robot, collision):
     _, grasps, _, f = scene
     with pytest.raises(InvalidInput):
-        plan_handover(grasps, HandoverProblem(np.eye(3), robot, collision))
+        _plan(grasps, np.eye(3), robot, collision)
     bad = f.copy()
     bad[:3, :3] *= 2.0
     with pytest.raises(InvalidInput, match="rotation"):
-        plan_handover(grasps, HandoverProblem(bad, robot, collision))
+        _plan(grasps, bad, robot, collision)
     with pytest.raises(InvalidInput, match="SupportiveGrasp"):
-        plan_handover([np.eye(4)], HandoverProblem(f, robot, collision))
+        _plan([np.eye(4)], f, robot, collision)
     with pytest.raises(InvalidInput):
         HandoverParams(eps_rad=0.0)
 
@@ -212,24 +185,13 @@ def test_supportive_grasps_next_to_the_functional_grasp_are_skipped(scene, robot
     mesh, grasps, T_obj, f = scene
     d = [float(np.linalg.norm(g.T_world_grasp[:3, 3] - f[:3, 3])) for g in grasps]
     limit = float(np.median(d))
-    r = plan_handover(
-        grasps,
-        HandoverProblem(
-            f,
-            robot,
-            collision,
-            HandoverParams(seed=0, min_hand_distance_m=limit, c_stop=0.0),
-            T_world_object=T_obj,
-            object_points_world=mesh.vertices,
-        ),
-    )  # c_stop 0: every grasp is looked at
+    r = _plan(grasps, f, robot, collision, HandoverParams(seed=0, min_hand_distance_m=limit, c_stop=0.0),
+                      T_world_object=T_obj, object_points_world=mesh.vertices)  # c_stop 0: every grasp is looked at
     assert r.rejected["hands_too_close"] == sum(x < limit for x in d) > 0
     if r.found:
         assert np.linalg.norm(grasps[r.grasp_index].T_world_grasp[:3, 3] - f[:3, 3]) >= limit
-    everything = plan_handover(
-        grasps,
-        HandoverProblem(f, robot, collision, HandoverParams(seed=0, min_hand_distance_m=10.0), T_world_object=T_obj),
-    )
+    everything = _plan(grasps, f, robot, collision, HandoverParams(seed=0, min_hand_distance_m=10.0),
+                               T_world_object=T_obj)
     assert not everything.found and everything.rejected == {"hands_too_close": len(grasps)}
 
 
@@ -239,50 +201,27 @@ def test_supportive_grasps_next_to_the_functional_point_are_skipped(scene, robot
     d = [float(np.linalg.norm(g.T_world_grasp[:3, 3] - point)) for g in grasps]
     limit = float(np.median(d))
     params = HandoverParams(seed=0, min_functional_distance_m=limit, c_stop=0.0, n_transforms=4)
-    r = plan_handover(
-        grasps, HandoverProblem(f, robot, collision, params, T_world_object=T_obj, functional_point_world=point)
-    )
+    r = _plan(grasps, f, robot, collision, params, T_world_object=T_obj, functional_point_world=point)
     assert r.rejected["blocks_functional"] == sum(x < limit for x in d) > 0
     if r.found:
         assert np.linalg.norm(grasps[r.grasp_index].T_world_grasp[:3, 3] - point) >= limit
-    unset = plan_handover(
-        grasps, HandoverProblem(f, robot, collision, params, T_world_object=T_obj)
-    )  # no point given: no filter
+    unset = _plan(grasps, f, robot, collision, params, T_world_object=T_obj)  # no point given: no filter
     assert unset.rejected.get("blocks_functional", 0) == 0
 
 
 def test_the_chosen_handover_reaches_the_right_hands_pregrasp_too(scene, robot, collision):
     mesh, grasps, T_obj, f = scene
     offset = (-0.06, 0.0, -0.03)
-    plan = plan_handover(
-        grasps,
-        HandoverProblem(
-            f,
-            robot,
-            collision,
-            HandoverParams(seed=0),
-            T_world_object=T_obj,
-            object_points_world=mesh.vertices,
-            functional_pregrasp_offset_m=offset,
-        ),
-    )
+    plan = _plan(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                         object_points_world=mesh.vertices, functional_pregrasp_offset_m=offset)
     assert plan.found
     T_pre = plan.f_star.copy()
     T_pre[:3, 3] += plan.f_star[:3, :3] @ np.asarray(offset)
     q_full = robot.with_arm(robot.full_q(None), "right", plan.q_right)
     assert solve_ik(robot, "right", T_pre, q_ref=plan.q_right, q_full=q_full).found
     # an offset no arm can reach leaves nothing feasible, and says why
-    far = plan_handover(
-        grasps,
-        HandoverProblem(
-            f,
-            robot,
-            collision,
-            HandoverParams(seed=0),
-            T_world_object=T_obj,
-            functional_pregrasp_offset_m=(-3.0, 0.0, 0.0),
-        ),
-    )
+    far = _plan(grasps, f, robot, collision, HandoverParams(seed=0),
+                        T_world_object=T_obj, functional_pregrasp_offset_m=(-3.0, 0.0, 0.0))
     assert not far.found and far.rejected.get("pregrasp_right", 0) > 0
 
 
@@ -304,25 +243,21 @@ def test_facing_upright_rotations_turn_the_palm_toward_the_target() -> None:
 def test_quality_weight_prefers_the_firmer_supportive_grasp(scene, robot, collision):
     mesh, grasps, T_obj, f = scene
     base = HandoverParams(seed=0, c_stop=0.0, n_transforms=8, max_grasps=8)
-    plain = plan_handover(grasps, HandoverProblem(f, robot, collision, base, T_world_object=T_obj))
+    plain = _plan(grasps, f, robot, collision, base, T_world_object=T_obj)
     assert plain.found
     q = np.array([g.quality for g in grasps[:8]])
-    weighted = plan_handover(
-        grasps,
-        HandoverProblem(f, robot, collision, dataclasses.replace(base, quality_weight=1.0), T_world_object=T_obj),
-    )
+    weighted = _plan(grasps, f, robot, collision, dataclasses.replace(base, quality_weight=1.0),
+                             T_world_object=T_obj)
     assert weighted.found
     # the reported cost is Eq. 2 of the chosen joints plus the chosen grasp's quality term
     from skills.plan_handover.cost import joint_limit_proximity_cost
 
     idx = np.concatenate([robot.group_indices("left"), robot.group_indices("right")])
-    joints = joint_limit_proximity_cost(
-        np.concatenate([weighted.q_left, weighted.q_right]), robot.lower[idx], robot.upper[idx], base.eps_rad
-    )
+    joints = joint_limit_proximity_cost(np.concatenate([weighted.q_left, weighted.q_right]), robot.lower[idx],
+                                        robot.upper[idx], base.eps_rad)
     assert weighted.cost == pytest.approx(joints + (1.0 - q[weighted.grasp_index] / q.max()))
     assert q[weighted.grasp_index] >= q[plain.grasp_index] - 1e-12 or weighted.cost <= plain.cost + (
-        1.0 - q[plain.grasp_index] / q.max()
-    )
+        1.0 - q[plain.grasp_index] / q.max())
     with pytest.raises(InvalidInput):
         HandoverParams(quality_weight=-0.1)
 
@@ -332,62 +267,31 @@ def test_centre_weight_prefers_a_supportive_grasp_near_the_centroid(scene, robot
     points = np.asarray(mesh.vertices) @ T_obj[:3, :3].T + T_obj[:3, 3]
     base = HandoverParams(seed=0, c_stop=0.0, n_transforms=8, max_grasps=8)
     d = np.array([np.linalg.norm(g.T_world_grasp[:3, 3] - points.mean(axis=0)) for g in grasps])
-    plain = plan_handover(
-        grasps, HandoverProblem(f, robot, collision, base, T_world_object=T_obj, object_points_world=points)
-    )
-    near = plan_handover(
-        grasps,
-        HandoverProblem(
-            f,
-            robot,
-            collision,
-            dataclasses.replace(base, centre_weight=2.0),
-            T_world_object=T_obj,
-            object_points_world=points,
-        ),
-    )
+    plain = _plan(grasps, f, robot, collision, base, T_world_object=T_obj, object_points_world=points)
+    near = _plan(grasps, f, robot, collision, dataclasses.replace(base, centre_weight=2.0),
+                         T_world_object=T_obj, object_points_world=points)
     assert plain.found and near.found
     from skills.plan_handover.cost import joint_limit_proximity_cost
 
     idx = np.concatenate([robot.group_indices("left"), robot.group_indices("right")])
-    joints = joint_limit_proximity_cost(
-        np.concatenate([near.q_left, near.q_right]), robot.lower[idx], robot.upper[idx], base.eps_rad
-    )
+    joints = joint_limit_proximity_cost(np.concatenate([near.q_left, near.q_right]), robot.lower[idx],
+                                        robot.upper[idx], base.eps_rad)
     assert near.cost == pytest.approx(joints + 2.0 * d[near.grasp_index] / d.max())
     assert d[near.grasp_index] <= d[plain.grasp_index] + 1e-12
     with pytest.raises(InvalidInput):
         HandoverParams(centre_weight=-1.0)
 
 
-CAN_CLOSED = {
-    "right_thumb_joint0": 0.937,
-    "right_thumb_joint1": 0.581,
-    "right_thumb_joint2": 0.139,
-    "right_index_joint1": 1.6,
-    "right_index_joint2": 1.735,
-    "right_middle_joint1": 1.6,
-    "right_middle_joint2": 1.836,
-    "right_ring_joint1": 1.483,
-    "right_ring_joint2": 1.797,
-    "right_little_joint1": 1.6,
-    "right_little_joint2": 1.584,
-}
+CAN_CLOSED = {"right_thumb_joint0": 0.937, "right_thumb_joint1": 0.581, "right_thumb_joint2": 0.139,
+              "right_index_joint1": 1.6, "right_index_joint2": 1.735, "right_middle_joint1": 1.6,
+              "right_middle_joint2": 1.836, "right_ring_joint1": 1.483, "right_ring_joint2": 1.797,
+              "right_little_joint1": 1.6, "right_little_joint2": 1.584}
 
 
 def test_the_chosen_handover_is_free_with_the_right_fingers_closed(scene, robot, collision, plan):
     mesh, grasps, T_obj, f = scene
-    closed = plan_handover(
-        grasps,
-        HandoverProblem(
-            f,
-            robot,
-            collision,
-            HandoverParams(seed=0),
-            T_world_object=T_obj,
-            object_points_world=mesh.vertices,
-            right_hand_closed=CAN_CLOSED,
-        ),
-    )
+    closed = _plan(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                           object_points_world=mesh.vertices, right_hand_closed=CAN_CLOSED)
     assert closed.found
     q = robot.with_arm(robot.with_arm(robot.full_q(None), "left", closed.q_left), "right", closed.q_right)
     for joint, value in CAN_CLOSED.items():
@@ -396,31 +300,13 @@ def test_the_chosen_handover_is_free_with_the_right_fingers_closed(scene, robot,
     assert collision.is_free(q, [AllowedContact("right_hand", (float(p[0]), float(p[1]), float(p[2])), 0.12)])
     # closed targets equal to the hand the search checks anyway change nothing
     home = robot.full_q(None)
-    same = plan_handover(
-        grasps,
-        HandoverProblem(
-            f,
-            robot,
-            collision,
-            HandoverParams(seed=0),
-            T_world_object=T_obj,
-            object_points_world=mesh.vertices,
-            right_hand_closed={j: float(home[robot.index[j]]) for j in CAN_CLOSED},
-        ),
-    )
+    same = _plan(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                         object_points_world=mesh.vertices,
+                         right_hand_closed={j: float(home[robot.index[j]]) for j in CAN_CLOSED})
     assert same.found and np.allclose(same.q_star, plan.q_star) and same.rejected.get("closed_hand_collision", 0) == 0
     with pytest.raises(InvalidInput, match="unknown joints"):
-        plan_handover(
-            grasps,
-            HandoverProblem(
-                f,
-                robot,
-                collision,
-                HandoverParams(seed=0),
-                T_world_object=T_obj,
-                right_hand_closed={"right_pinky_joint9": 1.0},
-            ),
-        )
+        _plan(grasps, f, robot, collision, HandoverParams(seed=0), T_world_object=T_obj,
+                      right_hand_closed={"right_pinky_joint9": 1.0})
 
 
 def test_closed_hand_check_targets_follow_the_params() -> None:
@@ -439,9 +325,8 @@ def _lying_canonical_can(yaw_deg: float) -> tuple[trimesh.Trimesh, np.ndarray]:
     """The canonical can on its side on the table, turned ``yaw_deg`` about the world z; mesh and pose."""
     from test_sample_grasps import CATEGORIES
 
-    R = trimesh.transformations.rotation_matrix(
-        math.radians(yaw_deg), [0, 0, 1]
-    ) @ trimesh.transformations.rotation_matrix(math.pi / 2, [1, 0, 0])
+    R = trimesh.transformations.rotation_matrix(math.radians(yaw_deg), [0, 0, 1]) @ \
+        trimesh.transformations.rotation_matrix(math.pi / 2, [1, 0, 0])
     mesh = trimesh.load(str(CATEGORIES / "watering_can" / "canonical" / "mesh.obj"), force="mesh")
     mesh.apply_transform(R)
     lo, hi = mesh.bounds
@@ -464,42 +349,18 @@ def test_supportive_grasps_are_checked_with_the_fingers_they_come_down_with(robo
     cat = load_category("watering_can")
     mesh, T_obj = _lying_canonical_can(yaw_deg)
     point = (T_obj @ np.append(cat.canonical().functional_point, 1.0))[:3]
-    sp = SampleParams(
-        seed=0,
-        n_cameras=5,
-        support_z_m=TABLE_Z,
-        open_clearance_m=0.015,
-        sweep=True,
-        width_min_m=cat.gripper_width_min_m,
-        width_max_m=cat.gripper_width_max_m,
-    )
+    sp = SampleParams(seed=0, n_cameras=5, support_z_m=TABLE_Z, open_clearance_m=0.015, sweep=True,
+                      width_min_m=cat.gripper_width_min_m, width_max_m=cat.gripper_width_max_m)
     grasps = sample_supportive_grasps(mesh, sp, keep_out_world=point).grasps
     assert grasps and all(g.open_width_m is not None for g in grasps)
-    hp = HandoverParams(
-        seed=0,
-        n_transforms=4,
-        object_up_tolerance_deg=30.0,
-        palm_facing_world=(0.0, 1.0, 0.0),
-        min_functional_distance_m=0.08,
-        quality_weight=0.5,
-    )
+    hp = HandoverParams(seed=0, n_transforms=4, object_up_tolerance_deg=30.0, palm_facing_world=(0.0, 1.0, 0.0),
+                        min_functional_distance_m=0.08, quality_weight=0.5)
     fingers = left_fingers(hp, robot, sp.finger_thickness_m)
     assert fingers is not None and left_fingers(dataclasses.replace(hp, left_hand_fingers=False), robot, 0.01) is None
 
     def plan_with(left_hand):
-        return plan_handover(
-            grasps,
-            HandoverProblem(
-                T_obj @ cat.T_object_palm(),
-                robot,
-                collision,
-                hp,
-                T_world_object=T_obj,
-                object_points_world=mesh.vertices,
-                functional_point_world=point,
-                left_hand=left_hand,
-            ),
-        )
+        return _plan(grasps, T_obj @ cat.T_object_palm(), robot, collision, hp, T_world_object=T_obj,
+                             object_points_world=mesh.vertices, functional_point_world=point, left_hand=left_hand)
 
     opened, preshaped = plan_with(None), plan_with(fingers)
     assert opened.rejected.get("grasp_collision", 0) >= 1
@@ -508,14 +369,8 @@ def test_supportive_grasps_are_checked_with_the_fingers_they_come_down_with(robo
     home = robot.full_q(None)
     kept = 0
     for g in grasps:
-        ik = solve_ik(
-            robot,
-            "left",
-            g.T_world_grasp,
-            q_ref=home[robot.group_indices("left")],
-            q_full=home,
-            rng=np.random.default_rng(0),
-        )
+        ik = solve_ik(robot, "left", g.T_world_grasp, q_ref=home[robot.group_indices("left")], q_full=home,
+                      rng=np.random.default_rng(0))
         if not ik.found:
             continue
         T = g.T_world_grasp
@@ -542,15 +397,8 @@ def test_supportive_preshape_opens_to_the_grasp_width(robot):
     open_q, closed_q = cfg.hand_preset("left", "open"), cfg.hand_preset("left", "closed")
     shape = SupportivePreshape(robot, open_q, closed_q, 0.01)
     T = np.eye(4)
-    grasp = SupportiveGrasp(
-        T_world_grasp=T,
-        T_world_pregrasp=T,
-        width_m=0.06,
-        quality=1.0,
-        contacts_world=np.zeros((2, 3)),
-        normals_world=np.zeros((2, 3)),
-        open_width_m=0.09,
-    )
+    grasp = SupportiveGrasp(T_world_grasp=T, T_world_pregrasp=T, width_m=0.06, quality=1.0,
+                            contacts_world=np.zeros((2, 3)), normals_world=np.zeros((2, 3)), open_width_m=0.09)
     assert shape.approach(dataclasses.replace(grasp, open_width_m=None)) is None
     wide, narrow = shape.approach(grasp), shape.approach(dataclasses.replace(grasp, open_width_m=0.06))
     assert wide == gripper_preshape(robot, robot.full_q(None), open_q, closed_q, 0.09, 0.01)
@@ -567,17 +415,8 @@ def test_the_time_budget_returns_the_first_handover_found(scene, robot, collisio
     mesh, grasps, T_obj, f = scene
 
     def with_budget(seconds):
-        return plan_handover(
-            grasps,
-            HandoverProblem(
-                f,
-                robot,
-                collision,
-                HandoverParams(seed=0, max_seconds=seconds),
-                T_world_object=T_obj,
-                object_points_world=mesh.vertices,
-            ),
-        )
+        return _plan(grasps, f, robot, collision, HandoverParams(seed=0, max_seconds=seconds),
+                             T_world_object=T_obj, object_points_world=mesh.vertices)
 
     spent = with_budget(1e-6)
     assert spent.found and spent.budget_hit and spent.n_evaluated == 1
@@ -596,12 +435,8 @@ def test_a_deterministic_search_stops_at_its_evaluation_budget_with_the_same_pla
 
     def with_budget(evaluations):
         params = HandoverParams(seed=0, max_evaluations=evaluations, max_seconds=1e-6)
-        return plan_handover(
-            grasps,
-            HandoverProblem(
-                f, robot, collision, params, T_world_object=T_obj, object_points_world=mesh.vertices, deterministic=True
-            ),
-        )
+        return _plan(grasps, f, robot, collision, params, T_world_object=T_obj,
+                             object_points_world=mesh.vertices, deterministic=True)
 
     first = with_budget(1)  # the first feasible handover, returned at the next candidate
     assert first.found and first.budget_hit and first.n_evaluated == 1
@@ -610,12 +445,8 @@ def test_a_deterministic_search_stops_at_its_evaluation_budget_with_the_same_pla
     spent, again = with_budget(budget), with_budget(budget)
     assert spent.found and spent.budget_hit and spent.n_candidates == budget
     assert spent.cost <= first.cost and spent.cost >= plan.cost
-    assert (again.grasp_index, again.cost, again.n_candidates, again.rejected) == (
-        spent.grasp_index,
-        spent.cost,
-        spent.n_candidates,
-        spent.rejected,
-    )
+    assert (again.grasp_index, again.cost, again.n_candidates, again.rejected) == \
+        (spent.grasp_index, spent.cost, spent.n_candidates, spent.rejected)
     np.testing.assert_array_equal(again.T_j, spent.T_j)
     np.testing.assert_array_equal(again.q_left, spent.q_left)
     ample = with_budget(10**6)
@@ -630,18 +461,9 @@ def test_a_deterministic_replan_stops_at_its_evaluation_budget(plan, scene, robo
     q = grasps[plan.grasp_index].T_world_grasp
 
     def replan(evaluations):
-        return replan_from_grasp(
-            q,
-            HandoverProblem(
-                f,
-                robot,
-                collision,
-                HandoverParams(seed=1, max_evaluations=evaluations, max_seconds=1e-6),
-                T_world_object=T_obj,
-                object_points_world=mesh.vertices,
-                deterministic=True,
-            ),
-        )
+        return _replan(q, f, robot, collision, HandoverParams(seed=1, max_evaluations=evaluations,
+                                                                        max_seconds=1e-6),
+                                 T_world_object=T_obj, object_points_world=mesh.vertices, deterministic=True)
 
     first, again = replan(1), replan(1)
     assert first.found and first.budget_hit and first.n_evaluated == 1
