@@ -23,34 +23,24 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
                                      # narrow between the trigger and the bottom)
     keep_out_radius_m: 0.0           # grasps near the trigger are sampled; Algorithm 1 keeps the gripper off it
                                      # (plan_handover.min_functional_distance_m)
-    open_clearance_m: 0.0            # the spray bottle's gripper opens fully (the open preset) and its fingers' sweep is
-    sweep: false                     # not checked: checked, most of the grasps left lie next to the trigger
-  grasp:
-    side_regrasp_m: 0.015            # one side finger closed on nothing on the table: open, shift 15 mm toward the
-    side_regrasp_tries: 2            # other, close again (a hold by two fingers lets the object turn once lifted)
-    side_regrasp_categories: [spray_bottle]  # the can's shifted grasps miss it on the table
   observe:
     max_seconds: 1.0          # view-pose search budget [s]: the first feasible pose can be the 100th candidate
     max_evaluations: 4000     # the same budget in candidates tried, for deterministic runs (the lockstep clock):
                               # a search that never stops early tries ~4000 in 1 s (training scenes, idle core)
   plan_handover:
-    n_transforms: 64                 # T_j per supportive grasp: fewer leave the narrow spray grasps without a handover
     max_seconds: 0.25                # return the best handover so far after 0.25 s: on the planning bench's scenes the
                                      # same grasp and cost as the full search, which takes up to 0.85 s
     max_evaluations: 600             # the same budget in candidates T_j, for deterministic runs (the lockstep clock): the
-                                     # spray bottle's searches take ~2300/s (training scenes, 64 T_j per grasp, idle core)
+                                     # spray bottle's searches take ~2300/s (training scenes, idle core)
     min_functional_distance_m: 0.08  # keep the supportive gripper off the trigger / handle the right hand takes
     object_up_tolerance_deg: 30.0    # hand the object over upright, as the functional grasp was made and tested
     palm_facing_world: [0.0, 1.0, 0.0]  # half the upright samples turn the right palm toward the robot's left
     quality_weight: 0.5              # prefer firm supportive grasps: + 0.5 (1 - quality / best) to Eq. 2
     centre_weight: 0.0               # grasps near the centroid (less torque to turn it) leave the hands no room: off
-    closed_hand_check: false         # the spray bottle's closed finger targets lie past where the fingers stop on it,
-                                     # so checking them closed refuses handovers the real fingers fit: off
   handover:
     carry_speed: 0.5                 # share of the velocity limits while the left hand carries the object
     remeasure: true                  # in-hand ICP again at the handover pose: is the object still there?
     follow_remeasure: false          # and move f* with it (noisier there than at the view pose)
-    squeeze_on_release: true         # the right hand closes again as the left lets go, on the object settling into it
     verify_lift_m: 0.05              # the right hand lifts the object 5 cm before its hold is checked: an object left
                                      # resting on the table beside the fingers stays behind instead of passing for held
     moved_deg: 12.0                  # a re-measurement turned this far from the refined pose: measure it again (the grasp
@@ -64,9 +54,6 @@ skills:                       # per-skill parameter overrides: {skill: {param: v
 categories:                   # per-category overrides on top of skills: {category: {skill: {param: value}}}
   watering_can:
     sample:
-      open_clearance_m: 0.015        # open only 15 mm wider than the grasp on either side, and keep the grasps whose
-      sweep: true                    # fingers then close onto their contacts without meeting the handle or the spout:
-                                     # from the open preset finger A comes down on the can's handle bar
       side_finger_offset_m: 0.032    # both side fingers on the can's surface: a first hold by all three fingers, which
                                      # keeps the can from turning in the gripper
     plan_handover:
@@ -75,9 +62,7 @@ categories:                   # per-category overrides on top of skills: {catego
       closed_hand_check: true        # the right fingers closed around the handle keep off the left gripper: fingers that
                                      # meet it at the handover lose the can
     handover:
-      remeasure: false               # the re-measurement at the handover pose reads the held can far off where it is
-                                     # (the camera sees its other side), so its back-offs are false ones; the camera's
-                                     # check of the hold stays
+      squeeze_on_release: true       # the right hand closes again as the left lets go, on the can settling into it
     register:
       functional_weight: 20.0        # fit the handle region first (model points within ~4 cm weigh up to 21x): on the
                                      # training views the functional point 3.9 mm off median (leave-one-instance-out,
