@@ -239,7 +239,7 @@ def sample_local(base: Candidate, rng: np.random.Generator, offset_m: float, ang
                      tuple(round(float(v), 3) for v in closed))
 
 
-def judged_mm(category: str, outcome: dict[str, Any]) -> float:
+def judged_mm(outcome: dict[str, Any]) -> float:
     """The distance the functional verdict is judged by (DESIGN.md §4; the category's ``success`` frame) [mm]."""
     return float(outcome["judged_mm"])
 
@@ -307,7 +307,7 @@ def run_check(cat: CategoryConfig, folders: list[Path], args: argparse.Namespace
                     perturbed.append(out)
                     print(json.dumps({"offset_x_mm": round(1000 * cand.offset_m[0], 1), "instance": folder.name,
                                       "perturbation": k, **_rounded(out)}), flush=True)
-            judged = [judged_mm(cat.name, r) for r in rows]
+            judged = [judged_mm(r) for r in rows]
             counts = hold_joint_counts(rows + perturbed, cat.grasp.joints)
             at_close = hold_joint_counts(rows + perturbed, cat.grasp.joints, "stalled")
             summary: dict[str, Any] = {
@@ -320,7 +320,7 @@ def run_check(cat: CategoryConfig, folders: list[Path], args: argparse.Namespace
                 summary.update(perturbed_functional=sum(bool(r["functional"]) for r in perturbed),
                                perturbed_held=sum(bool(r["held"]) for r in perturbed), perturbed_of=len(perturbed),
                                perturbed_judged_mm_median=round(float(np.median(
-                                   [judged_mm(cat.name, r) for r in perturbed])), 1))
+                                   [judged_mm(r) for r in perturbed])), 1))
             summary.update(hold_joints=list(cat.grasp.hold_joints),
                            hold_verdicts=hold_verdicts(rows + perturbed, cat.grasp.hold_joints),
                            closed_fully_resqueeze={j: c for j, c in counts.items()
@@ -424,7 +424,7 @@ def main(argv: list[str] | None = None) -> int:
                     "palm_mm": [round(float(o["palm_mm"]), 1) for o in outcomes], **asdict(cand)}
             print(json.dumps(line), flush=True)
             if n_ok:
-                worst = max(judged_mm(args.category, o) for o in outcomes)
+                worst = max(judged_mm(o) for o in outcomes)
                 found.append((n_ok, worst if args.local else -gap, cand, gap, worst))
         found.sort(key=lambda t: (-t[0], t[1]))
         for n_ok, _, cand, gap, worst in found[: args.keep]:
@@ -434,7 +434,7 @@ def main(argv: list[str] | None = None) -> int:
             print(json.dumps({"candidate": asdict(cand), "instances_functional": n_ok,
                               "clearance_mm": round(1000 * gap, 1), "worst_judged_mm": round(worst, 1),
                               "perturbed_judged_mm_median": round(float(np.median(
-                                  [judged_mm(args.category, r) for r in runs])), 1),
+                                  [judged_mm(r) for r in runs])), 1),
                               "perturbations_functional": kept, "of": args.perturbations}), flush=True)
     finally:
         bench.close()
