@@ -71,8 +71,6 @@ def build_dataclass(cls: type[T], data: Any, section: str) -> T:
         kwargs[name] = value
     try:
         return cls(**kwargs)
-    except ConfigError as e:
-        raise ConfigError(f"{section}: {e}") from None
     except (TypeError, ValueError, InvalidInput) as e:
         raise ConfigError(f"{section}: {e}") from e
 

@@ -14,7 +14,9 @@
       closed: [...]                     # functional grasp finger targets [rad] (fingers stall on contact)
       max_effort_nm: [...]              # per joint
       hold_joints: [...]                # optional: joints that must stop short of ``closed`` for the grasp to hold
+    demo_instance: white                # optional: the test instance ``regrasp demo`` shows without --instance
     supportive_gripper: {width_min_m: a, width_max_m: b}   # object widths the left gripper may close on
+    success: {frame: right_index_tip, tolerance_m: 0.015}  # functional success: this robot frame that near f
     perception: {extent_min_m: [l, m, s], extent_max_m: [l, m, s]}  # sorted extents of the object [m]
     provenance: {command: ..., seed: ..., instances: [...], parts: {...}}  # optional: core.objects.provenance
 """
@@ -133,10 +135,6 @@ def pose_from_xyz_quat(xyz: np.ndarray, quat_xyzw: np.ndarray) -> np.ndarray:
     return T
 
 
-def _keys(where: str, data: Any, valid: set[str]) -> dict[str, Any]:
-    return check_keys(where, data, valid)
-
-
 def _array(where: str, value: Any, n: int) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float).reshape(n)
@@ -148,17 +146,12 @@ def _array(where: str, value: Any, n: int) -> np.ndarray:
 
 
 def _grasp(where: str, data: Any) -> FunctionalGrasp:
-    optional = {k: data[k] for k in _GRASP_OPTIONAL if isinstance(data, dict) and k in data}
-    required = {k: v for k, v in data.items() if k not in _GRASP_OPTIONAL} if isinstance(data, dict) else data
-    try:
-        g = _keys(where, required, _GRASP)
-    except ConfigError as e:
-        raise ConfigError(f"{e} (optional: {sorted(_GRASP_OPTIONAL)})") from None
+    g = check_keys(where, data, _GRASP, _GRASP_OPTIONAL)
     joints = tuple(str(j) for j in g["joints"] or ())
     n = len(joints)
     if n == 0:
         raise ConfigError(f"{where}.joints: expected the right_hand joint names")
-    hold = tuple(str(j) for j in optional.get("hold_joints") or ())
+    hold = tuple(str(j) for j in g.get("hold_joints") or ())
     if set(hold) - set(joints):
         raise ConfigError(f"{where}.hold_joints: {sorted(set(hold) - set(joints))} not among its joints")
     quat = _array(f"{where}.quat_xyzw", g["quat_xyzw"], 4)
@@ -190,15 +183,11 @@ def load_category(name: str, root: str | Path | None = None) -> CategoryConfig:
     if not path.is_file():
         raise ConfigError(f"category config not found: {path}")
     data = read_yaml(path, "category config")
-    optional = {k: data.pop(k) for k in _TOP_OPTIONAL if isinstance(data, dict) and k in data}
-    try:
-        data = _keys(str(path), data, _TOP)
-    except ConfigError as e:
-        raise ConfigError(f"{e} (optional: {sorted(_TOP_OPTIONAL)})") from None
+    data = check_keys(str(path), data, _TOP, _TOP_OPTIONAL)
     if data["category"] != name:
         raise ConfigError(f"{path}: category is {data['category']!r}, expected {name!r}")
-    gripper = _keys(f"{path}: supportive_gripper", data["supportive_gripper"], _GRIPPER)
-    perception = _keys(f"{path}: perception", data["perception"], _PERCEPTION)
+    gripper = check_keys(f"{path}: supportive_gripper", data["supportive_gripper"], _GRIPPER)
+    perception = check_keys(f"{path}: perception", data["perception"], _PERCEPTION)
     w_min, w_max = float(gripper["width_min_m"]), float(gripper["width_max_m"])
     if not 0.0 <= w_min < w_max:
         raise ConfigError(f"{path}: supportive_gripper needs 0 <= width_min_m < width_max_m, got {w_min}, {w_max}")
@@ -206,7 +195,7 @@ def load_category(name: str, root: str | Path | None = None) -> CategoryConfig:
     e_max = _array(f"{path}: perception.extent_max_m", perception["extent_max_m"], 3)
     if np.any(e_min > e_max):
         raise ConfigError(f"{path}: perception.extent_min_m exceeds extent_max_m")
-    success = _keys(f"{path}: success", data["success"], _SUCCESS)
+    success = check_keys(f"{path}: success", data["success"], _SUCCESS)
     try:
         tolerance = float(success["tolerance_m"])
     except (TypeError, ValueError):
@@ -221,7 +210,7 @@ def load_category(name: str, root: str | Path | None = None) -> CategoryConfig:
         grasp=_grasp(f"{path}: functional_grasp", data["functional_grasp"]),
         gripper_width_min_m=w_min, gripper_width_max_m=w_max, extent_min_m=e_min, extent_max_m=e_max,
         success_frame=success["frame"], success_tolerance_m=tolerance,
-        demo_instance=str(optional["demo_instance"]) if optional.get("demo_instance") else None,
-        provenance=(parse_provenance(f"{path}: provenance", optional["provenance"])
-                    if optional.get("provenance") is not None else None),
+        demo_instance=str(data["demo_instance"]) if data.get("demo_instance") else None,
+        provenance=(parse_provenance(f"{path}: provenance", data["provenance"])
+                    if data.get("provenance") is not None else None),
     )
